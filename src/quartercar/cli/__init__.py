@@ -1,0 +1,55 @@
+"""Command-line interface: thin; parses, calls the library, prints.
+
+Each sub-command lives in its own module of this package with
+``register(subparsers)``, which adds its parser and sets ``func``.
+Bad input (:class:`~quartercar.errors.InputError`) prints one line and exits
+with code 2; no traceback, no output file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from ..errors import InputError, SimulationError
+
+#: sub-command modules, in the order ``--help`` lists them
+COMMANDS = ("simulate",)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="quartercar", description="Quarter-car ride simulation with realistic shock absorber models."
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        importlib.import_module(f"{__name__}.{name}").register(sub)
+    return parser
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except InputError as e:
+        print(f"quartercar {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except SimulationError as e:
+        print(f"quartercar {args.command}: simulation failed: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"quartercar {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,85 @@
+"""Common interface of shock absorber laws.
+
+Every law gives the compiled kernel a ``(kind, params)`` pair through
+:meth:`Damper.kernel_spec`; the kernel dispatches on ``kind``
+(:mod:`quartercar.kernels.laws`). Memoryless laws f(v) are all represented in
+the kernel as *segments*: velocity bands ``[b_{i-1}, b_i)`` each with its own
+polynomial in ``(v - v0_i)``. The kernel integrates every step inside one
+segment and locates the crossing of a band edge exactly (event location), so
+kinks and jumps of a law (Eq. 1-2) never sit inside a Runge-Kutta step.
+Laws with internal state (hysteresis) declare ``n_states > 0``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+#: Kernel law kinds (see quartercar.kernels.laws).
+KIND_SEGMENTS = 0
+
+
+class Damper(ABC):
+    """A shock absorber law: force (N, positive in rebound) of the damper motion."""
+
+    #: number of internal state variables the kernel integrates with the car
+    n_states: int = 0
+    #: short name used in tables and the CLI
+    name: str = "damper"
+
+    @abstractmethod
+    def kernel_spec(self) -> tuple[int, np.ndarray]:
+        """Return ``(kind, params)`` for the compiled kernel."""
+
+    def initial_states(self) -> np.ndarray:
+        """Initial values of the internal states (empty for memoryless laws)."""
+        return np.zeros(self.n_states)
+
+    def rest_force(self) -> float:
+        """Force at rest (zero velocity, initial internal states), N; used for
+        the static-equilibrium initial state."""
+        return 0.0
+
+
+class MemorylessDamper(Damper):
+    """A law ``f(v)`` of the damper velocity ``v = x_s' - x_u'`` only (m/s -> N)."""
+
+    @abstractmethod
+    def segments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Band representation of the law.
+
+        Returns
+        -------
+        breakpoints : ndarray, shape (n - 1,)
+            Strictly increasing band edges, m/s. Band ``i`` is
+            ``breakpoints[i-1] <= v < breakpoints[i]``.
+        origins : ndarray, shape (n,)
+            Expansion point ``v0_i`` of each band's polynomial, m/s.
+        coefficients : ndarray, shape (n, d + 1)
+            Ascending coefficients: ``f = sum_k C[i, k] (v - v0_i)^k``.
+        """
+
+    def force(self, v: np.ndarray | float) -> np.ndarray:
+        """Damper force at velocity ``v`` (m/s), N; vectorised."""
+        bp, v0, c = self.segments()
+        v = np.asarray(v, dtype=float)
+        seg = np.searchsorted(bp, v, side="right")
+        x = v - v0[seg]
+        out = np.zeros_like(x)
+        for k in range(c.shape[1] - 1, -1, -1):  # Horner
+            out = out * x + c[seg, k]
+        return out
+
+    def rest_force(self) -> float:
+        return float(self.force(0.0))
+
+    def __call__(self, v: np.ndarray | float) -> np.ndarray:
+        return self.force(v)
+
+    def kernel_spec(self) -> tuple[int, np.ndarray]:
+        """Pack as ``[n, d, b_1..b_{n-1}, (v0_i, C_i0..C_id) for each band]``."""
+        bp, v0, c = self.segments()
+        n, d1 = c.shape
+        rows = np.column_stack([v0, c]).ravel()
+        return KIND_SEGMENTS, np.concatenate([[n, d1 - 1], bp, rows]).astype(float)

@@ -1,0 +1,1 @@
+"""Compiled kernels (Numba): no I/O, no plotting, arrays in and out."""

@@ -1,0 +1,434 @@
+"""The one compiled integrator behind single runs, batches and sweeps.
+
+Dormand-Prince 5(4) (the tableau of ``scipy.integrate.solve_ivp``'s RK45) with
+Hairer's error control and Shampine's 4th-order dense output, plus:
+
+* road breakpoints: a step never crosses a time where the road is not smooth
+  (bump start/end, table knot), so a bump after a long flat stretch is never
+  stepped over and a kink is never inside a step;
+* segment switching: every step is taken with the damper law frozen in one
+  segment (a smooth formula); when the damper velocity leaves the segment, the
+  crossing is located on the dense output (Illinois root finding) and the step
+  is redone to end exactly there. A force jump that pushes the velocity back
+  onto the edge from both sides is continued as a Filippov sliding mode;
+* output on a uniform grid, every quantity evaluated from the dense-output
+  state at that instant with the formula of the step's segment;
+* online metrics (max, min, sum of squares in a time window), so that a batch
+  need not keep time histories;
+* a fixed-step mode (same stages, no error control).
+
+No I/O, no Python objects: arrays in, arrays out.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .laws import (
+    law_can_slide,
+    law_edges,
+    law_force,
+    law_nseg,
+    law_segment_of,
+    law_state_rhs,
+    law_switch_var,
+)
+from .roads import road_eval
+
+# Output rows of ``out`` (row 0 is time).
+OUTPUT_NAMES = (
+    "t",
+    "road",
+    "body_disp",
+    "body_vel",
+    "body_acc",
+    "wheel_disp",
+    "wheel_vel",
+    "wheel_acc",
+    "susp_defl",
+    "damper_vel",
+    "damper_force",
+    "tyre_force",
+)
+N_OUT = len(OUTPUT_NAMES)
+# Quantities with online metrics (rows of ``acc``) and their output row.
+METRIC_NAMES = ("body_acc", "body_disp", "susp_defl", "wheel_acc", "tyre_force", "damper_force", "damper_vel")
+_METRIC_ROWS = np.array([OUTPUT_NAMES.index(n) for n in METRIC_NAMES], dtype=np.int64)
+N_METRIC = len(METRIC_NAMES)
+# info vector
+INFO_STATUS, INFO_T, INFO_COMPONENT, INFO_ACCEPTED, INFO_REJECTED, INFO_SWITCHES = range(6)
+N_INFO = 6
+STATUS_OK, STATUS_NONFINITE, STATUS_MAXSTEPS = 0, 1, 2
+
+# Dormand-Prince 5(4) coefficients
+C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
+A21 = 1 / 5
+A31, A32 = 3 / 40, 9 / 40
+A41, A42, A43 = 44 / 45, -56 / 15, 32 / 9
+A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
+A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
+B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
+E1, E3, E4, E5, E6, E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
+# Shampine's dense output (Hairer & Wanner, DOPRI5)
+D1 = -12715105075 / 11282082432
+D3 = 87487479700 / 32700410799
+D4 = -10690763975 / 1880347072
+D5 = 701980252875 / 199316789632
+D6 = -1453857185 / 822651844
+D7 = 69997945 / 29380423
+
+MAX_STEPS = 50_000_000
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
+    """Eq. 6-7 right-hand side; returns ``(damper force, tyre force, x_r)``.
+
+    ``seg >= 0`` evaluates the law in that segment; ``seg = -(j+1)`` is a
+    sliding mode on edge ``j``: the force that keeps ``v' = 0``.
+    """
+    ms = car[0]
+    mu = car[1]
+    ks = car[2]
+    kt = car[3]
+    ct = car[4]
+    xr, xrd = road_eval(rp, t, ts)
+    d = y[0] - y[2]
+    tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
+    if seg >= 0:
+        f = law_force(kind, lp, seg, y)
+    else:  # Filippov: v' = 0  =>  f = -(k_s d / m_s + (k_s d + F_t) / m_u) / (1/m_s + 1/m_u)
+        f = -(ks * d / ms + (ks * d + tyre) / mu) / (1.0 / ms + 1.0 / mu)
+    dy[0] = y[1]
+    dy[1] = (-ks * d - f) / ms - grav
+    dy[2] = y[3]
+    dy[3] = (ks * d + tyre + f) / mu - grav
+    law_state_rhs(kind, lp, seg, y, f, dy)
+    return f, tyre, xr
+
+
+@njit(cache=True, error_model="numpy")
+def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
+    """Signed distances to leaving ``seg``: leave down if ``g_lo < 0``, up if ``g_hi > 0``."""
+    if seg >= 0:
+        s = law_switch_var(kind, lp, y)
+        lo, hi = law_edges(kind, lp, seg)
+        # the upper edge belongs to the next segment
+        return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
+    j = -seg - 1
+    f, _, _ = rhs(t, ts, y, car, grav, kind, lp, seg, rp, work)
+    fa = law_force(kind, lp, j, y)
+    fb = law_force(kind, lp, j + 1, y)
+    return f - min(fa, fb), f - max(fa, fb)
+
+
+@njit(cache=True, error_model="numpy")
+def _dense(theta, y0, r2, r3, r4, r5, out):
+    th1 = 1.0 - theta
+    for i in range(y0.size):
+        out[i] = y0[i] + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])))
+
+
+@njit(cache=True, error_model="numpy")
+def _settle_segment(t, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work):
+    """Segment to continue in after reaching edge ``edge`` from ``seg_from``
+    heading to ``seg_to``: ``seg_to`` if the flow there leaves the edge,
+    a sliding mode if both sides push onto the edge, else stay (grazing)."""
+    up = seg_to > seg_from
+    rhs(t, t, y, car, grav, kind, lp, seg_to, rp, work)
+    sdot_to = work[1] - work[3]
+    if sdot_to == 0.0 or (sdot_to > 0.0) == up or not law_can_slide(kind):
+        return seg_to
+    rhs(t, t, y, car, grav, kind, lp, seg_from, rp, work)
+    sdot_from = work[1] - work[3]
+    if sdot_from != 0.0 and (sdot_from > 0.0) == up:
+        return -(edge + 1)  # both sides push onto the edge: slide
+    return seg_from
+
+
+@njit(cache=True, error_model="numpy")
+def _emit(tg, ts, y, car, grav, kind, lp, seg, rp, work, row, store, out, k, w0, w1, acc):
+    f, tyre, xr = rhs(tg, ts, y, car, grav, kind, lp, seg, rp, work)
+    row[0] = tg
+    row[1] = xr
+    row[2] = y[0]
+    row[3] = y[1]
+    row[4] = work[1]
+    row[5] = y[2]
+    row[6] = y[3]
+    row[7] = work[3]
+    row[8] = y[0] - y[2]
+    row[9] = y[1] - y[3]
+    row[10] = f
+    row[11] = tyre
+    if store:
+        for q in range(N_OUT):
+            out[q, k] = row[q]
+    if w0 <= tg <= w1:
+        for q in range(N_METRIC):
+            v = row[_METRIC_ROWS[q]]
+            if v > acc[q, 0]:
+                acc[q, 0] = v
+            if v < acc[q, 1]:
+                acc[q, 1] = v
+            acc[q, 2] += v * v
+            acc[q, 3] += 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
+              w0, w1, store, out, acc, info):
+    """Integrate one quarter car from ``t = 0`` to ``t_end``.
+
+    Parameters
+    ----------
+    car : (5,) [m_s, m_u, k_s, k_t, c_t] (kg, N/m, N s/m)
+    grav : gravity, m/s^2 (0 = none)
+    kind, lp : damper law (see :mod:`.laws`)
+    rp : packed road (see :mod:`.roads`)
+    tb : sorted road breakpoints, s (may be padded with ``inf``)
+    y_init : initial state ``[x_s, x_s', x_u, x_u', z...]``
+    t_end, dt_out, n_out : end time (s), output spacing (s), number of grid points
+    rtol, atol : error tolerances (adaptive mode)
+    hmax : largest step, s; hfixed : fixed step, s (> 0 selects fixed-step mode)
+    w0, w1 : metric window, s
+    store : write the grid into ``out`` (N_OUT, n_out); ``acc`` (N_METRIC, 4)
+        receives max, min, sum of squares, count in the window
+    info : (N_INFO,) status, failure time, failing component, step counters
+    """
+    ny = y_init.size
+    y = y_init.copy()
+    y1 = np.empty(ny)
+    yt = np.empty(ny)
+    k1 = np.empty(ny)
+    k2 = np.empty(ny)
+    k3 = np.empty(ny)
+    k4 = np.empty(ny)
+    k5 = np.empty(ny)
+    k6 = np.empty(ny)
+    k7 = np.empty(ny)
+    r2 = np.empty(ny)
+    r3 = np.empty(ny)
+    r4 = np.empty(ny)
+    r5 = np.empty(ny)
+    work = np.empty(ny)
+    row = np.empty(N_OUT)
+    for q in range(N_METRIC):
+        acc[q, 0] = -np.inf
+        acc[q, 1] = np.inf
+        acc[q, 2] = 0.0
+        acc[q, 3] = 0.0
+    for q in range(N_INFO):
+        info[q] = 0.0
+
+    t = 0.0
+    ib = 0
+    while ib < tb.size and tb[ib] <= t:
+        ib += 1
+    # initial segment; on an edge, follow the flow
+    seg = law_segment_of(kind, lp, law_switch_var(kind, lp, y))
+    lo, _ = law_edges(kind, lp, seg)
+    if law_switch_var(kind, lp, y) == lo and seg > 0:
+        rhs(t, t, y, car, grav, kind, lp, seg, rp, work)
+        if work[1] - work[3] < 0.0:
+            seg = _settle_segment(t, y, car, grav, kind, lp, seg, seg - 1, seg - 1, rp, work)
+    nseg = law_nseg(kind, lp)
+
+    adaptive = hfixed <= 0.0
+    h = hfixed if not adaptive else min(hmax, dt_out, 1e-3)  # proposed step
+    h_loc = 0.0  # step that ends at a located switching point (0: none)
+    h_after = h  # proposal to resume with after a located step
+    facmax = 5.0
+    k_out = 0
+    need_k1 = True
+    seg_next = seg
+    edge_next = 0
+    n_steps = 0
+    n_inplace = 0
+    while True:
+        if need_k1:
+            rhs(t, t, y, car, grav, kind, lp, seg, rp, k1)
+            need_k1 = False
+        if t >= t_end:
+            break
+        n_steps += 1
+        if n_steps > MAX_STEPS:
+            info[INFO_STATUS] = STATUS_MAXSTEPS
+            info[INFO_T] = t
+            return
+        # actual step: the proposal, clipped at the next road breakpoint and t_end
+        t_lim = t_end
+        if ib < tb.size and tb[ib] < t_lim:
+            t_lim = tb[ib]
+        located = h_loc > 0.0
+        hs = h_loc if located else min(h, hmax)
+        hit = False
+        if t + hs >= t_lim - 1e-13 * max(1.0, abs(t_lim)):
+            hs = t_lim - t
+            hit = True
+        t1 = t_lim if hit else t + hs
+        ts = t
+        # stages
+        for i in range(ny):
+            yt[i] = y[i] + hs * A21 * k1[i]
+        rhs(t + C2 * hs, ts, yt, car, grav, kind, lp, seg, rp, k2)
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A31 * k1[i] + A32 * k2[i])
+        rhs(t + C3 * hs, ts, yt, car, grav, kind, lp, seg, rp, k3)
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+        rhs(t + C4 * hs, ts, yt, car, grav, kind, lp, seg, rp, k4)
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+        rhs(t + C5 * hs, ts, yt, car, grav, kind, lp, seg, rp, k5)
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i])
+        rhs(t1, ts, yt, car, grav, kind, lp, seg, rp, k6)
+        for i in range(ny):
+            y1[i] = y[i] + hs * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
+        rhs(t1, ts, y1, car, grav, kind, lp, seg, rp, k7)
+
+        # error estimate (Hairer's mixed absolute/relative RMS norm)
+        err = 0.0
+        bad = -1
+        for i in range(ny):
+            e = hs * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+            r = e / (atol + rtol * max(abs(y[i]), abs(y1[i])))
+            if bad < 0 and not (math.isfinite(r) and math.isfinite(y1[i])):
+                bad = i
+            err += r * r
+        err = math.sqrt(err / ny) if bad < 0 else np.inf
+        if bad >= 0 and (not adaptive or hs < 1e-14 * max(1.0, t)):
+            info[INFO_STATUS] = STATUS_NONFINITE
+            info[INFO_T] = t
+            info[INFO_COMPONENT] = bad
+            return
+        if adaptive and err > 1.0:  # reject
+            info[INFO_REJECTED] += 1
+            h_loc = 0.0
+            h = hs * (max(0.2, 0.9 * err ** -0.2) if bad < 0 else 0.2)
+            facmax = 1.0
+            continue
+        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * err ** -0.2))
+        facmax = 5.0
+
+        # dense output coefficients
+        for i in range(ny):
+            dlt = y1[i] - y[i]
+            bsp = hs * k1[i] - dlt
+            r2[i] = dlt
+            r3[i] = bsp
+            r4[i] = dlt - hs * k7[i] - bsp
+            r5[i] = hs * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i])
+
+        # did the switching variable leave the segment during the step?
+        if nseg > 1 and not located:
+            g0lo, g0hi = _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work)
+            glo, ghi = _event_values(t1, ts, y1, car, grav, kind, lp, seg, rp, work)
+            down = glo < 0.0
+            if down or ghi > 0.0:
+                # phi > 0 once the edge is crossed; Illinois root finding on theta
+                sgn = -1.0 if down else 1.0
+                fa = sgn * (g0lo if down else g0hi)
+                fb = sgn * (glo if down else ghi)
+                if fa >= 0.0 or n_inplace > 4:
+                    theta = 0.0  # on (or past) the edge at the step start
+                else:
+                    a_ = 0.0
+                    b_ = 1.0
+                    side = 0
+                    for _it in range(80):
+                        theta = b_ - fb * (b_ - a_) / (fb - fa)
+                        _dense(theta, y, r2, r3, r4, r5, yt)
+                        gl, gh = _event_values(t + theta * hs, ts, yt, car, grav, kind, lp, seg, rp, work)
+                        fm = sgn * (gl if down else gh)
+                        if fm > 0.0:
+                            b_ = theta
+                            fb = fm
+                            if side == -1:
+                                fa *= 0.5
+                            side = -1
+                        else:
+                            a_ = theta
+                            fa = fm
+                            if side == 1:
+                                fb *= 0.5
+                            side = 1
+                        if b_ - a_ < 1e-15:
+                            break
+                    theta = b_
+                if seg >= 0:
+                    edge_next = seg - 1 if down else seg
+                    seg_next = seg - 1 if down else seg + 1
+                else:
+                    edge_next = -seg - 1
+                    seg_next = edge_next if down else edge_next + 1
+                info[INFO_SWITCHES] += 1
+                if theta * hs <= 1e-13 * max(1.0, t) and n_inplace <= 4:
+                    # switch in place, no step
+                    n_inplace += 1
+                    if seg >= 0:
+                        seg = _settle_segment(t, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
+                    else:
+                        seg = seg_next
+                    need_k1 = True
+                    continue
+                if theta * hs > 1e-13 * max(1.0, t):
+                    h_loc = theta * hs
+                    h_after = hs * fac
+                    continue
+        n_inplace = 0
+
+        # accept the step: emit the grid points in [t, t1) (and t_end at the end)
+        info[INFO_ACCEPTED] += 1
+        last = t1 >= t_end
+        while k_out < n_out:
+            tg = k_out * dt_out
+            if tg >= t1 and not (last and tg <= t_end + 1e-9 * dt_out):
+                break
+            theta = min((tg - t) / hs, 1.0)
+            _dense(theta, y, r2, r3, r4, r5, yt)
+            _emit(tg, ts, yt, car, grav, kind, lp, seg, rp, work, row, store, out, k_out, w0, w1, acc)
+            k_out += 1
+        t = t1
+        for i in range(ny):
+            y[i] = y1[i]
+            k1[i] = k7[i]
+        if hit:
+            ib += 1
+            while ib < tb.size and tb[ib] <= t:
+                ib += 1
+            need_k1 = True  # the road formula changes at a breakpoint
+        if located:
+            h_loc = 0.0
+            h = h_after if adaptive else hfixed
+            if seg >= 0:
+                seg = _settle_segment(t, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
+            else:
+                seg = seg_next
+            need_k1 = True
+        elif adaptive and not hit:
+            h = hs * fac
+        elif adaptive:
+            h = max(h, hs * fac)  # a clipped step: keep the larger proposal
+    info[INFO_T] = t
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_out, rtol, atol, hmax,
+                    hfixed, w0, w1, acc, info):
+    """:func:`integrate` for ``N`` variants in parallel, metrics only.
+
+    Every argument of :func:`integrate` that varies gets a leading axis of
+    length ``N`` (``car``, ``grav``, ``kind``, ``lp``, ``rp``, ``tb``,
+    ``y_init``); ``ny[i]`` is the state size of variant ``i``; ``acc`` is
+    (N, N_METRIC, 4) and ``info`` (N, N_INFO).
+    """
+    n = car.shape[0]
+    empty = np.empty((N_OUT, 0))
+    for i in prange(n):
+        integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end, dt_out, n_out,
+                  rtol, atol, hmax, hfixed, w0, w1, False, empty, acc[i], info[i])

@@ -1,0 +1,83 @@
+"""Response metrics: peak, absolute peak, RMS, settling time.
+
+Definitions (used identically by :meth:`SimulationResult.metrics` and the
+batched kernel, which accumulates them online on the same output grid):
+
+* ``peak``: the largest *positive* value ``max x(t)`` (what the paper's
+  Tables 2-3 report as "peak amplitude");
+* ``peak_abs``: ``max |x(t)|``;
+* ``rms``: ``sqrt(mean(x_k^2))`` over the output samples ``t_k`` in the
+  inclusive window ``[t0, t1]`` (uniform grid, so equal to the time RMS to
+  the grid's resolution);
+* settling time: the last time at which ``|x - x_ref|`` exceeds ``band``
+  times its largest value in the window (2 % criterion by default), with
+  ``x_ref`` the final value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError
+from .kernels.integrator import METRIC_NAMES
+
+#: quantities that have peak / peak_abs / rms metrics
+QUANTITIES = METRIC_NAMES
+
+
+def window_mask(t: np.ndarray, window: tuple[float, float] | None) -> np.ndarray:
+    """Boolean mask of samples with ``t0 <= t <= t1`` (all if ``window`` is None)."""
+    if window is None:
+        return np.ones(t.shape, dtype=bool)
+    t0, t1 = (float(w) for w in window)
+    if not t1 > t0:
+        raise InputError(f"The parameter 'window' must have t1 > t0 (got {window!r}).")
+    mask = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    if not mask.any():
+        raise InputError(f"The parameter 'window' {window!r} contains no output sample.")
+    return mask
+
+
+def peak(x: np.ndarray) -> float:
+    """Largest value of ``x`` (signed)."""
+    return float(np.max(x))
+
+
+def peak_abs(x: np.ndarray) -> float:
+    """Largest absolute value of ``x``."""
+    return float(np.max(np.abs(x)))
+
+
+def rms(x: np.ndarray) -> float:
+    """Root mean square of the samples ``x``."""
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def settling_time(t: np.ndarray, x: np.ndarray, band: float = 0.02, reference: float | None = None) -> float:
+    """Time (s) after which ``|x - reference|`` stays within ``band * max|x - reference|``.
+
+    ``reference`` defaults to the last sample. Returns ``t[0]`` if ``x`` never
+    leaves the band.
+    """
+    if not 0.0 < band < 1.0:
+        raise InputError(f"The parameter 'band' must be between 0 and 1 (got {band!r}).")
+    ref = x[-1] if reference is None else reference
+    dev = np.abs(x - ref)
+    lim = band * dev.max()
+    outside = np.nonzero(dev > lim)[0]
+    if outside.size == 0:
+        return float(t[0])
+    k = outside[-1]
+    return float(t[min(k + 1, t.size - 1)])
+
+
+def from_accumulators(acc: np.ndarray) -> dict:
+    """Metrics from the kernel's online accumulators ``(N_METRIC, 4)`` =
+    (max, min, sum of squares, count) per quantity."""
+    out = {}
+    for i, q in enumerate(QUANTITIES):
+        mx, mn, s2, n = acc[i]
+        out[f"peak_{q}"] = float(mx)
+        out[f"peak_abs_{q}"] = float(max(mx, -mn))
+        out[f"rms_{q}"] = float(np.sqrt(s2 / n)) if n > 0 else float("nan")
+    return out

@@ -1,0 +1,114 @@
+"""Scenario files (TOML): a car, one or more damper laws, a road, run settings.
+
+::
+
+    [car]            # QuarterCar fields, SI units (defaults: Table 1)
+    m_s = 476.0
+    [road]
+    type = "paper-bump"
+    [simulation]
+    t_end = 10.0     # s
+    dt_out = 0.001   # s
+    initial = "rest" # or "equilibrium"
+    [dampers.linear] # one table per named law (or a single [damper] table)
+    type = "linear"
+    c = 3500.0
+
+The kernel never sees this file; it is turned into objects here.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from . import dampers as _dampers
+from . import roads as _roads
+from .errors import InputError
+from .simulate import INITIAL, SolverOptions, simulate
+from .vehicle import QuarterCar
+
+_SIM_KEYS = {"t_end", "dt_out", "initial", "gravity", "rtol", "atol", "max_step", "fixed_step"}
+_CAR_KEYS = {"m_s", "m_u", "k_s", "k_t", "c_t"}
+
+
+@dataclass
+class Scenario:
+    """A parsed scenario: ``car``, named ``dampers``, ``road`` and run settings."""
+
+    car: QuarterCar
+    dampers: dict
+    road: _roads.Road
+    t_end: float = 10.0
+    dt_out: float = 1e-3
+    initial: str = "rest"
+    gravity: float | bool = False
+    solver: SolverOptions = field(default_factory=SolverOptions)
+    raw: dict = field(default_factory=dict, repr=False)
+
+    def run(self, name: str | None = None):
+        """Simulate one named damper (default: the first)."""
+        name = name or next(iter(self.dampers))
+        return simulate(self.car, self.dampers[name], self.road, self.t_end, dt_out=self.dt_out,
+                        initial=self.initial, gravity=self.gravity, solver=self.solver, label=name)
+
+
+def car_from_dict(spec: dict | None) -> QuarterCar:
+    """QuarterCar from a table; missing fields take Table 1 values."""
+    spec = dict(spec or {})
+    unknown = set(spec) - _CAR_KEYS
+    if unknown:
+        raise InputError(f"Unknown key(s) in [car]: {', '.join(sorted(unknown))} (allowed: {', '.join(sorted(_CAR_KEYS))}).")
+    base = QuarterCar.paper()
+    return QuarterCar(**{k: spec.get(k, getattr(base, k)) for k in ("m_s", "m_u", "k_s", "k_t", "c_t")})
+
+
+def from_dict(data: dict) -> Scenario:
+    """Build a :class:`Scenario` from a parsed TOML document."""
+    car = car_from_dict(data.get("car"))
+    if "damper" in data and "dampers" in data:
+        raise InputError("A scenario has either a [damper] table or [dampers.<name>] tables, not both.")
+    if "damper" in data:
+        named = {data["damper"].get("type", "damper"): data["damper"]}
+    else:
+        named = data.get("dampers") or {}
+    if not named:
+        raise InputError("A scenario needs a [damper] table or at least one [dampers.<name>] table.")
+    laws = {name: _dampers.from_dict(spec) for name, spec in named.items()}
+    if "road" not in data:
+        raise InputError("A scenario needs a [road] table.")
+    road = _roads.from_dict(data["road"])
+    sim = dict(data.get("simulation") or {})
+    unknown = set(sim) - _SIM_KEYS
+    if unknown:
+        raise InputError(f"Unknown key(s) in [simulation]: {', '.join(sorted(unknown))}.")
+    initial = sim.get("initial", "rest")
+    if initial not in INITIAL:
+        raise InputError(f"The parameter 'simulation.initial' must be one of {', '.join(INITIAL)} (got {initial!r}).")
+    solver = SolverOptions(**{k: sim[k] for k in ("rtol", "atol", "max_step", "fixed_step") if k in sim})
+    return Scenario(car, laws, road, float(sim.get("t_end", 10.0)), float(sim.get("dt_out", 1e-3)), initial,
+                    sim.get("gravity", False), solver, data)
+
+
+def load(path: str | Path) -> Scenario:
+    """Read a scenario TOML file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"Cannot read the scenario file '{path}': {e.strerror}.") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"The scenario file '{path}' is not valid TOML: {e}.") from None
+    return from_dict(data)
+
+
+def builtin(name: str = "paper") -> Path:
+    """Path of a scenario file shipped with the package (``paper`` first)."""
+    p = resources.files("quartercar") / "scenarios" / f"{name}.toml"
+    if not p.is_file():
+        raise InputError(f"There is no built-in scenario {name!r}.")
+    return Path(str(p))

@@ -1,0 +1,1 @@
+"""Studies: the paper reproduction, sweeps, optimisation, cross-validation."""
