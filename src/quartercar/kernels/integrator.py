@@ -63,14 +63,18 @@ INFO_STATUS, INFO_T, INFO_COMPONENT, INFO_ACCEPTED, INFO_REJECTED, INFO_SWITCHES
 N_INFO = 6
 STATUS_OK, STATUS_NONFINITE, STATUS_MAXSTEPS = 0, 1, 2
 
-# Dormand-Prince 5(4) coefficients
-C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
-A21 = 1 / 5
-A31, A32 = 3 / 40, 9 / 40
-A41, A42, A43 = 44 / 45, -56 / 15, 32 / 9
-A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
-A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
-B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
+# Dormand-Prince 5(4): stages 1..6 of the tableau; the last row is b (FSAL), so
+# the 7th stage is f(t + h, y1).
+_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_A = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [1 / 5, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3 / 40, 9 / 40, 0.0, 0.0, 0.0, 0.0],
+    [44 / 45, -56 / 15, 32 / 9, 0.0, 0.0, 0.0],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0.0, 0.0],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+])
 E1, E3, E4, E5, E6, E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
 # Shampine's dense output (Hairer & Wanner, DOPRI5)
 D1 = -12715105075 / 11282082432
@@ -125,7 +129,7 @@ def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
     return f - min(fa, fb), f - max(fa, fb)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _dense(theta, y0, r2, r3, r4, r5, out):
     th1 = 1.0 - theta
     for i in range(y0.size):
@@ -149,7 +153,7 @@ def _settle_segment(t, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work)
     return seg_from
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _emit(tg, ts, y, car, grav, kind, lp, seg, rp, work, row, store, out, k, w0, w1, acc):
     f, tyre, xr = rhs(tg, ts, y, car, grav, kind, lp, seg, rp, work)
     row[0] = tg
@@ -180,7 +184,7 @@ def _emit(tg, ts, y, car, grav, kind, lp, seg, rp, work, row, store, out, k, w0,
 
 @njit(cache=True, error_model="numpy")
 def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
-              w0, w1, store, out, acc, info):
+              w0, w1, store, k0, out, acc, info):
     """Integrate one quarter car from ``t = 0`` to ``t_end``.
 
     Parameters
@@ -195,7 +199,7 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     rtol, atol : error tolerances (adaptive mode)
     hmax : largest step, s; hfixed : fixed step, s (> 0 selects fixed-step mode)
     w0, w1 : metric window, s
-    store : write the grid into ``out`` (N_OUT, n_out); ``acc`` (N_METRIC, 4)
+    store, k0 : write grid points ``k >= k0`` into ``out`` (N_OUT, n_out - k0); ``acc`` (N_METRIC, 4)
         receives max, min, sum of squares, count in the window
     info : (N_INFO,) status, failure time, failing component, step counters
     """
@@ -203,13 +207,7 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     y = y_init.copy()
     y1 = np.empty(ny)
     yt = np.empty(ny)
-    k1 = np.empty(ny)
-    k2 = np.empty(ny)
-    k3 = np.empty(ny)
-    k4 = np.empty(ny)
-    k5 = np.empty(ny)
-    k6 = np.empty(ny)
-    k7 = np.empty(ny)
+    k = np.empty((7, ny))
     r2 = np.empty(ny)
     r3 = np.empty(ny)
     r4 = np.empty(ny)
@@ -250,7 +248,7 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     n_inplace = 0
     while True:
         if need_k1:
-            rhs(t, t, y, car, grav, kind, lp, seg, rp, k1)
+            rhs(t, t, y, car, grav, kind, lp, seg, rp, k[0])
             need_k1 = False
         if t >= t_end:
             break
@@ -271,31 +269,23 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
             hit = True
         t1 = t_lim if hit else t + hs
         ts = t
-        # stages
+        # stages 2..7 (k[0] holds f(t, y); the 7th stage is f(t1, y1))
+        for st in range(1, 7):
+            for i in range(ny):
+                acc_i = 0.0
+                for j in range(st):
+                    acc_i += _A[st, j] * k[j, i]
+                yt[i] = y[i] + hs * acc_i
+            tst = t1 if st >= 5 else t + _C[st] * hs
+            rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
         for i in range(ny):
-            yt[i] = y[i] + hs * A21 * k1[i]
-        rhs(t + C2 * hs, ts, yt, car, grav, kind, lp, seg, rp, k2)
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A31 * k1[i] + A32 * k2[i])
-        rhs(t + C3 * hs, ts, yt, car, grav, kind, lp, seg, rp, k3)
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-        rhs(t + C4 * hs, ts, yt, car, grav, kind, lp, seg, rp, k4)
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-        rhs(t + C5 * hs, ts, yt, car, grav, kind, lp, seg, rp, k5)
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i])
-        rhs(t1, ts, yt, car, grav, kind, lp, seg, rp, k6)
-        for i in range(ny):
-            y1[i] = y[i] + hs * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
-        rhs(t1, ts, y1, car, grav, kind, lp, seg, rp, k7)
+            y1[i] = yt[i]
 
         # error estimate (Hairer's mixed absolute/relative RMS norm)
         err = 0.0
         bad = -1
         for i in range(ny):
-            e = hs * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+            e = hs * (E1 * k[0, i] + E3 * k[2, i] + E4 * k[3, i] + E5 * k[4, i] + E6 * k[5, i] + E7 * k[6, i])
             r = e / (atol + rtol * max(abs(y[i]), abs(y1[i])))
             if bad < 0 and not (math.isfinite(r) and math.isfinite(y1[i])):
                 bad = i
@@ -318,11 +308,11 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
         # dense output coefficients
         for i in range(ny):
             dlt = y1[i] - y[i]
-            bsp = hs * k1[i] - dlt
+            bsp = hs * k[0, i] - dlt
             r2[i] = dlt
             r3[i] = bsp
-            r4[i] = dlt - hs * k7[i] - bsp
-            r5[i] = hs * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i])
+            r4[i] = dlt - hs * k[6, i] - bsp
+            r5[i] = hs * (D1 * k[0, i] + D3 * k[2, i] + D4 * k[3, i] + D5 * k[4, i] + D6 * k[5, i] + D7 * k[6, i])
 
         # did the switching variable leave the segment during the step?
         if nseg > 1 and not located:
@@ -391,12 +381,13 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
                 break
             theta = min((tg - t) / hs, 1.0)
             _dense(theta, y, r2, r3, r4, r5, yt)
-            _emit(tg, ts, yt, car, grav, kind, lp, seg, rp, work, row, store, out, k_out, w0, w1, acc)
+            _emit(tg, ts, yt, car, grav, kind, lp, seg, rp, work, row, store and k_out >= k0, out, k_out - k0,
+                  w0, w1, acc)
             k_out += 1
         t = t1
         for i in range(ny):
             y[i] = y1[i]
-            k1[i] = k7[i]
+            k[0, i] = k[6, i]
         if hit:
             ib += 1
             while ib < tb.size and tb[ib] <= t:
@@ -419,16 +410,15 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_out, rtol, atol, hmax,
-                    hfixed, w0, w1, acc, info):
-    """:func:`integrate` for ``N`` variants in parallel, metrics only.
+                    hfixed, w0, w1, store, k0, out, acc, info):
+    """:func:`integrate` for ``N`` variants in parallel (threads over variants).
 
-    Every argument of :func:`integrate` that varies gets a leading axis of
-    length ``N`` (``car``, ``grav``, ``kind``, ``lp``, ``rp``, ``tb``,
-    ``y_init``); ``ny[i]`` is the state size of variant ``i``; ``acc`` is
-    (N, N_METRIC, 4) and ``info`` (N, N_INFO).
+    Every argument of :func:`integrate` except the tolerances gets a leading
+    axis of length ``N``; ``ny[i]`` is the state size of variant ``i`` (rows
+    of ``y_init`` are padded); ``out`` is (N, N_OUT, m) with ``m = 0`` when
+    ``store`` is False; ``acc`` is (N, N_METRIC, 4) and ``info`` (N, N_INFO).
     """
     n = car.shape[0]
-    empty = np.empty((N_OUT, 0))
     for i in prange(n):
-        integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end, dt_out, n_out,
-                  rtol, atol, hmax, hfixed, w0, w1, False, empty, acc[i], info[i])
+        integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
+                  n_out[i], rtol, atol, hmax, hfixed, w0[i], w1[i], store, k0[i], out[i], acc[i], info[i])

@@ -1,0 +1,120 @@
+"""Kernel speed against scipy.integrate.solve_ivp, in one process, at equal or better accuracy.
+
+For each damper law of the paper, one 10 s paper-bump run with output on a
+1 ms grid:
+
+* baseline: ``solve_ivp(method="RK45", rtol=1e-6)`` (SciPy's default
+  ``atol=1e-6``) with a Python right-hand side and ``t_eval`` on the grid;
+  body acceleration evaluated from the equations at the sampled states;
+* quartercar: ``simulate()`` with its default tolerances, after warm-up;
+* accuracy of both against a reference: ``solve_ivp(method="DOP853",
+  rtol=1e-12, atol=1e-14)`` integrated interval by interval between the
+  road's breakpoints (so the reference never steps over a bump edge).
+
+Prints per law the median wall time of each (``--repeat`` runs), the ratio,
+and the max error of body acceleration and of the four peaks. Run:
+``python benchmarks/bench_kernel.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import quartercar as qc
+from quartercar.studies.paper_defaults import paper_c_c2
+
+#: the baseline needs a step limit, or after the flat first 0.5 s it steps over the bump
+MAX_STEP = 0.01
+
+
+def python_rhs(car, damper, road):
+    ms, mu, ks, kt, ct = car.as_array()
+    law = damper.force
+
+    def f(t, y):
+        xs, vs, xu, vu = y
+        xr = road.displacement(t)[0]
+        xrd = road.velocity(t)[0]
+        fd = float(law(vs - vu))
+        return [vs, (-ks * (xs - xu) - fd) / ms, vu, (ks * (xs - xu) + kt * (xr - xu) + ct * (xrd - vu) + fd) / mu]
+
+    return f
+
+
+def body_acc(car, damper, y):
+    return (-car.k_s * (y[0] - y[2]) - damper.force(y[1] - y[3])) / car.m_s
+
+
+def baseline(car, damper, road, t_grid, **kw):
+    s = solve_ivp(python_rhs(car, damper, road), (0.0, t_grid[-1]), np.zeros(4), t_eval=t_grid, **kw)
+    return s.y, body_acc(car, damper, s.y)
+
+
+def reference(car, damper, road, t_grid):
+    """DOP853 at rtol 1e-12 restarted at every road breakpoint."""
+    edges = np.unique(np.concatenate([[0.0], road.breakpoints(), [t_grid[-1]]]))
+    edges = edges[edges <= t_grid[-1]]
+    y0 = np.zeros(4)
+    ys = np.empty((4, t_grid.size))
+    rhs = python_rhs(car, damper, road)
+    for a, b in zip(edges[:-1], edges[1:]):
+        sel = (t_grid >= a) & (t_grid <= b)
+        s = solve_ivp(rhs, (a, b), y0, method="DOP853", rtol=1e-12, atol=1e-14, t_eval=t_grid[sel],
+                      dense_output=True)
+        ys[:, sel] = s.y
+        y0 = s.sol(b)
+    return ys, body_acc(car, damper, ys)
+
+
+def peaks(y, acc):
+    return np.array([acc.max(), y[0].max(), (y[0] - y[2]).max()])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=7)
+    args = ap.parse_args()
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    laws = {
+        "linear": qc.dampers.Linear.paper(),
+        "piecewise": qc.dampers.Piecewise.paper(paper_c_c2("proportional")),
+        "piecewise-continuous": qc.dampers.Piecewise.paper(paper_c_c2("continuous"), form="continuous"),
+        "polynomial": qc.dampers.Polynomial.paper(),
+    }
+    t = np.arange(10001) * 1e-3
+    t0 = time.perf_counter()
+    qc.simulate(car, laws["linear"], road)
+    print(f"first call (compile or cache load): {time.perf_counter() - t0:.2f} s")
+    print(f"{'law':22s} {'solve_ivp ms':>12s} {'quartercar ms':>13s} {'ratio':>7s} "
+          f"{'err acc ivp':>11s} {'err acc qc':>11s} {'err peaks ivp':>13s} {'err peaks qc':>12s}")
+    for name, law in laws.items():
+        y_ref, a_ref = reference(car, law, road, t)
+        tb = []
+        for _ in range(max(3, args.repeat // 2)):
+            t0 = time.perf_counter()
+            y_b, a_b = baseline(car, law, road, t, method="RK45", rtol=1e-6, max_step=MAX_STEP)
+            tb.append(time.perf_counter() - t0)
+        qc.simulate(car, law, road)  # warm
+        tq = []
+        for _ in range(args.repeat * 20):
+            t0 = time.perf_counter()
+            r = qc.simulate(car, law, road)
+            tq.append(time.perf_counter() - t0)
+        y_q = np.vstack([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
+        scale = np.abs(a_ref).max()
+        e_b = np.abs(a_b - a_ref).max() / scale
+        e_q = np.abs(r.body_acc - a_ref).max() / scale
+        p_ref = peaks(y_ref, a_ref)
+        ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
+        ep_q = np.abs(peaks(y_q, r.body_acc) / p_ref - 1).max()
+        mb, mq = np.median(tb), np.median(tq)
+        print(f"{name:22s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {mb / mq:7.0f} {e_b:11.2e} {e_q:11.2e} "
+              f"{ep_b:13.2e} {ep_q:12.2e}")
+
+
+if __name__ == "__main__":
+    main()

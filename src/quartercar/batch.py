@@ -1,0 +1,288 @@
+"""Many variants in one call: the same compiled kernel as :func:`simulate`, run
+in parallel threads over variants, returning metrics without keeping time
+histories unless asked (memory grows with N, not N x steps)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from . import metrics as _metrics
+from .dampers.base import Damper
+from .errors import InputError, SimulationError
+from .kernels import integrator as _ki
+from .roads import Road
+from .simulate import RESULT_NAMES, SimulationResult, SolverOptions, _gravity, check_info, initial_state
+from .vehicle import QuarterCar
+
+#: metric columns of a batch, in order (as in SimulationResult.metrics(), without settling time)
+METRIC_COLUMNS = tuple(f"{kind}_{q}" for q in _metrics.QUANTITIES for kind in ("peak", "peak_abs", "rms"))
+
+
+@dataclass
+class PackedBatch:
+    """Kernel-ready arrays for N variants (see :func:`pack`)."""
+
+    car: np.ndarray  # (N, 5)
+    grav: np.ndarray  # (N,)
+    kind: np.ndarray  # (N,) int64
+    lp: np.ndarray  # (N, P)
+    rp: np.ndarray  # (N, R)
+    tb: np.ndarray  # (N, B), padded with inf
+    y0: np.ndarray  # (N, S), padded with 0
+    ny: np.ndarray  # (N,) int64
+
+    def __len__(self) -> int:
+        return self.car.shape[0]
+
+    def take(self, sl) -> "PackedBatch":
+        """Rows ``sl`` (a slice or index array) as a new PackedBatch."""
+        return PackedBatch(*(np.ascontiguousarray(getattr(self, f)[sl]) for f in self.__dataclass_fields__))
+
+
+@dataclass
+class BatchResult:
+    """Results of :func:`simulate_batch`.
+
+    Attributes
+    ----------
+    metrics : pandas.DataFrame
+        One row per variant, columns :data:`METRIC_COLUMNS` (SI units).
+    histories : ndarray or None
+        (N, 12, m) quantities of :data:`~quartercar.simulate.RESULT_NAMES`
+        from ``store_from`` on, NaN-padded (only with ``store=True``).
+    info : ndarray
+        (N, 6) kernel status and step counters per variant.
+    """
+
+    metrics: object
+    histories: np.ndarray | None
+    info: np.ndarray
+    t_end: np.ndarray = field(repr=False)
+    dt_out: np.ndarray = field(repr=False)
+    k0: np.ndarray = field(repr=False)
+
+    def __len__(self) -> int:
+        return self.info.shape[0]
+
+    def t(self, i: int) -> np.ndarray:
+        """Output times (s) of the stored history of variant ``i``."""
+        n = int(math.floor(self.t_end[i] / self.dt_out[i] + 1e-9)) + 1
+        return np.arange(self.k0[i], n) * self.dt_out[i]
+
+    def result(self, i: int) -> SimulationResult:
+        """Variant ``i`` as a :class:`SimulationResult` (needs ``store=True``)."""
+        if self.histories is None:
+            raise InputError("The batch was run with store=False: no time histories were kept.")
+        n = self.t(i).size
+        return SimulationResult(self.histories[i, :, :n].copy(), {}, f"variant {i}")
+
+
+def _broadcast(name: str, values, cls) -> list:
+    if isinstance(values, cls):
+        return [values]
+    try:
+        items = list(values)
+    except TypeError:
+        raise InputError(f"The parameter '{name}' must be a {cls.__name__} or a sequence of them.") from None
+    if not items:
+        raise InputError(f"The parameter '{name}' must not be empty.")
+    for i, v in enumerate(items):
+        if not isinstance(v, cls):
+            raise InputError(f"The parameter '{name}[{i}]' must be a {cls.__name__}.")
+    return items
+
+
+def _rows(arrays: list[np.ndarray], n: int, fill: float) -> np.ndarray:
+    """Stack 1-D arrays (one per variant, or one shared) into an (n, max_len) array."""
+    width = max(a.size for a in arrays)
+    out = np.full((len(arrays), width), fill)
+    for i, a in enumerate(arrays):
+        out[i, : a.size] = a
+    if len(arrays) == 1 and n > 1:
+        out = np.repeat(out, n, axis=0)
+    return out
+
+
+def pack(cars, dampers, roads, *, initial: str = "rest", gravity: bool | float = False) -> PackedBatch:
+    """Pack cars, damper laws and roads (each one object or N of them) for the kernel.
+
+    Shared objects are packed once and repeated, so a sweep that varies one
+    thing does not pay for the others.
+    """
+    cars = _broadcast("cars", cars, QuarterCar)
+    dampers = _broadcast("dampers", dampers, Damper)
+    roads = _broadcast("roads", roads, Road)
+    n = max(len(cars), len(dampers), len(roads))
+    for name, seq in (("cars", cars), ("dampers", dampers), ("roads", roads)):
+        if len(seq) not in (1, n):
+            raise InputError(f"The parameter '{name}' must have 1 or {n} entries (got {len(seq)}).")
+    grav = _gravity(gravity)
+    specs = [d.kernel_spec() for d in dampers]
+    kinds = np.array([k for k, _ in specs], dtype=np.int64)
+    if kinds.size == 1:
+        kinds = np.repeat(kinds, n)
+    car = _rows([c.as_array() for c in cars], n, 0.0)
+    lp = _rows([p for _, p in specs], n, 0.0)
+    rp = _rows([r.kernel_params() for r in roads], n, 0.0)
+    tb = _rows([r.breakpoints() if r.breakpoints().size else np.array([np.inf]) for r in roads], n, np.inf)
+    if initial == "rest" and len(dampers) == 1:  # the rest state depends on the law only
+        y0s = [initial_state(cars[0], dampers[0], roads[0], initial, grav)]
+    elif initial == "rest":
+        y0s = [initial_state(cars[0], d, roads[0], initial, grav) for d in dampers]
+    else:
+        y0s = [initial_state(cars[i % len(cars)], dampers[i % len(dampers)], roads[i % len(roads)], initial, grav)
+               for i in range(n)]
+    y0 = _rows(y0s, n, 0.0)
+    ny = np.array([y.size for y in y0s], dtype=np.int64)
+    if ny.size == 1:
+        ny = np.repeat(ny, n)
+    return PackedBatch(car, np.full(n, grav), kinds, lp, rp, tb, y0, ny)
+
+
+def _per_variant(name: str, value, n: int) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,) or not np.all(np.isfinite(a)) or not np.all(a > 0):
+        raise InputError(f"The parameter '{name}' must be a positive number or {n} positive numbers.")
+    return a
+
+
+def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, solver: SolverOptions | None = None,
+               store: bool = False, store_from=0.0, on_error: str = "raise"):
+    """Run a :class:`PackedBatch` through the kernel.
+
+    Returns ``(acc, info, out, t_end, dt_out, k0)`` as arrays; see
+    :func:`simulate_batch` for the arguments.
+    """
+    if on_error not in ("raise", "nan"):
+        raise InputError(f"The parameter 'on_error' must be 'raise' or 'nan' (got {on_error!r}).")
+    solver = solver or SolverOptions()
+    n = len(packed)
+    t_end = _per_variant("t_end", t_end, n)
+    dt_out = _per_variant("dt_out", dt_out, n)
+    if np.any(dt_out > t_end):
+        raise InputError("The parameter 'dt_out' must not exceed 't_end'.")
+    n_out = (np.floor(t_end / dt_out + 1e-9) + 1).astype(np.int64)
+    if window is None:
+        w0, w1 = np.zeros(n), t_end.copy()
+    else:
+        w = np.asarray(window, dtype=float)
+        w = np.broadcast_to(w, (n, 2)) if w.shape in ((2,), (n, 2)) else None
+        if w is None or not np.all(w[:, 1] > w[:, 0]):
+            raise InputError("The parameter 'window' must be (t0, t1) with t1 > t0, or one such pair per variant.")
+        w0, w1 = np.ascontiguousarray(w[:, 0]) - 1e-12, np.ascontiguousarray(w[:, 1]) + 1e-12
+    sf = np.broadcast_to(np.asarray(store_from, dtype=float), (n,))
+    k0 = np.clip(np.ceil(sf / dt_out - 1e-9), 0, n_out - 1).astype(np.int64)
+    m = int((n_out - k0).max()) if store else 0
+    out = np.full((n, _ki.N_OUT, m), np.nan)
+    acc = np.empty((n, _ki.N_METRIC, 4))
+    info = np.zeros((n, _ki.N_INFO))
+    _ki.integrate_batch(packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
+                        t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
+                        w0, w1, bool(store), k0, out, acc, info)
+    failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
+    if failed.size and on_error == "raise":
+        try:
+            check_info(info[failed[0]])
+        except SimulationError as e:
+            raise SimulationError(f"Variant {failed[0]} ({failed.size} of {n} failed): {e}") from None
+    acc[failed] = np.nan
+    return acc, info, (out if store else None), t_end, dt_out, k0
+
+
+def metrics_frame(acc: np.ndarray):
+    """The metric columns (pandas DataFrame) from kernel accumulators (N, N_METRIC, 4)."""
+    import pandas as pd
+
+    cols = {}
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for i, q in enumerate(_metrics.QUANTITIES):
+            mx, mn, s2, cnt = acc[:, i, 0], acc[:, i, 1], acc[:, i, 2], acc[:, i, 3]
+            cols[f"peak_{q}"] = mx
+            cols[f"peak_abs_{q}"] = np.maximum(mx, -mn)
+            cols[f"rms_{q}"] = np.sqrt(s2 / cnt)
+    return pd.DataFrame({c: cols[c] for c in METRIC_COLUMNS})
+
+
+def simulate_batch(
+    cars: QuarterCar | Sequence[QuarterCar],
+    dampers: Damper | Sequence[Damper],
+    roads: Road | Sequence[Road],
+    t_end=10.0,
+    *,
+    dt_out=1e-3,
+    window=None,
+    initial: str = "rest",
+    gravity: bool | float = False,
+    solver: SolverOptions | None = None,
+    store: bool = False,
+    store_from=0.0,
+    progress: bool = False,
+    chunk_size: int = 4096,
+    on_error: str = "raise",
+) -> BatchResult:
+    """Simulate N variants with the compiled kernel, in parallel over cores.
+
+    Parameters
+    ----------
+    cars, dampers, roads
+        Each one object or a sequence of N (shared objects are broadcast).
+    t_end, dt_out : float or (N,) array
+        End time and output spacing per variant, s.
+    window : (t0, t1) or (N, 2) array, optional
+        Metric window, s (default: the whole run).
+    initial, gravity, solver
+        As in :func:`~quartercar.simulate.simulate`.
+    store : bool
+        Keep time histories (from ``store_from`` s on) in ``histories``.
+    progress : bool
+        Show a progress bar over chunks of ``chunk_size`` variants.
+    on_error : {"raise", "nan"}
+        A failed variant raises, or gives NaN metrics and a status in ``info``.
+
+    Returns
+    -------
+    BatchResult
+        ``metrics`` rows agree with :meth:`SimulationResult.metrics` of single
+        runs (same kernel, same grid).
+    """
+    packed = pack(cars, dampers, roads, initial=initial, gravity=gravity)
+    n = len(packed)
+    if not (isinstance(chunk_size, int) and chunk_size > 0):
+        raise InputError(f"The parameter 'chunk_size' must be a positive integer (got {chunk_size!r}).")
+    t_end_a = _per_variant("t_end", t_end, n)
+    dt_a = _per_variant("dt_out", dt_out, n)
+    win = None if window is None else np.broadcast_to(np.asarray(window, dtype=float), (n, 2))
+    sf = np.broadcast_to(np.asarray(store_from, dtype=float), (n,))
+    parts = []
+    bounds = list(range(0, n, chunk_size)) + [n]
+    it = zip(bounds[:-1], bounds[1:])
+    if progress:
+        from tqdm.auto import tqdm
+
+        it = tqdm(list(it), desc="variants", unit="chunk", disable=None)
+    for a, b in it:
+        parts.append(run_packed(packed.take(slice(a, b)), t_end_a[a:b], dt_out=dt_a[a:b],
+                                window=None if win is None else win[a:b], solver=solver, store=store,
+                                store_from=sf[a:b], on_error=on_error))
+    acc = np.concatenate([p[0] for p in parts])
+    info = np.concatenate([p[1] for p in parts])
+    hist = None
+    if store:
+        m = max(p[2].shape[2] for p in parts)
+        hist = np.full((n, _ki.N_OUT, m), np.nan)
+        row = 0
+        for p in parts:
+            hist[row: row + p[2].shape[0], :, : p[2].shape[2]] = p[2]
+            row += p[2].shape[0]
+    k0 = np.concatenate([p[5] for p in parts])
+    return BatchResult(metrics_frame(acc), hist, info, t_end_a, dt_a, k0)
+
+
+__all__ = ["simulate_batch", "pack", "run_packed", "metrics_frame", "PackedBatch", "BatchResult", "METRIC_COLUMNS",
+           "RESULT_NAMES"]
