@@ -201,8 +201,9 @@ def metrics_frame(acc: np.ndarray):
 
     cols = {}
     with np.errstate(invalid="ignore", divide="ignore"):
+        cnt = acc[:, 0, 3]  # the sample count is kept once, in row 0
         for i, q in enumerate(_metrics.QUANTITIES):
-            mx, mn, s2, cnt = acc[:, i, 0], acc[:, i, 1], acc[:, i, 2], acc[:, i, 3]
+            mx, mn, s2 = acc[:, i, 0], acc[:, i, 1], acc[:, i, 2]
             cols[f"peak_{q}"] = mx
             cols[f"peak_abs_{q}"] = np.maximum(mx, -mn)
             cols[f"rms_{q}"] = np.sqrt(s2 / cnt)

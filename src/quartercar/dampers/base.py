@@ -60,9 +60,16 @@ class MemorylessDamper(Damper):
             Ascending coefficients: ``f = sum_k C[i, k] (v - v0_i)^k``.
         """
 
+    def _cached_segments(self):
+        # laws are not changed after construction: build the bands once
+        seg = self.__dict__.get("_segments_cache")
+        if seg is None:
+            seg = self.__dict__["_segments_cache"] = self.segments()
+        return seg
+
     def force(self, v: np.ndarray | float) -> np.ndarray:
         """Damper force at velocity ``v`` (m/s), N; vectorised."""
-        bp, v0, c = self.segments()
+        bp, v0, c = self._cached_segments()
         v = np.asarray(v, dtype=float)
         seg = np.searchsorted(bp, v, side="right")
         x = v - v0[seg]
@@ -79,7 +86,7 @@ class MemorylessDamper(Damper):
 
     def kernel_spec(self) -> tuple[int, np.ndarray]:
         """Pack as ``[n, d, b_1..b_{n-1}, (v0_i, C_i0..C_id) for each band]``."""
-        bp, v0, c = self.segments()
+        bp, v0, c = self._cached_segments()
         n, d1 = c.shape
         rows = np.column_stack([v0, c]).ravel()
         return KIND_SEGMENTS, np.concatenate([[n, d1 - 1], bp, rows]).astype(float)

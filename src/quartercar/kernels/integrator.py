@@ -54,9 +54,8 @@ OUTPUT_NAMES = (
     "tyre_force",
 )
 N_OUT = len(OUTPUT_NAMES)
-# Quantities with online metrics (rows of ``acc``) and their output row.
+# Quantities with online metrics (rows of ``acc``, see _metrics_at).
 METRIC_NAMES = ("body_acc", "body_disp", "susp_defl", "wheel_acc", "tyre_force", "damper_force", "damper_vel")
-_METRIC_ROWS = np.array([OUTPUT_NAMES.index(n) for n in METRIC_NAMES], dtype=np.int64)
 N_METRIC = len(METRIC_NAMES)
 # info vector
 INFO_STATUS, INFO_T, INFO_COMPONENT, INFO_ACCEPTED, INFO_REJECTED, INFO_SWITCHES = range(6)
@@ -88,18 +87,19 @@ MAX_STEPS = 50_000_000
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
+def rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy):
     """Eq. 6-7 right-hand side; returns ``(damper force, tyre force, x_r)``.
 
-    ``seg >= 0`` evaluates the law in that segment; ``seg = -(j+1)`` is a
-    sliding mode on edge ``j``: the force that keeps ``v' = 0``.
+    ``iv`` is the road interval (see :mod:`.roads`). ``seg >= 0`` evaluates
+    the law in that segment; ``seg = -(j+1)`` is a sliding mode on edge
+    ``j``: the force that keeps ``v' = 0``.
     """
     ms = car[0]
     mu = car[1]
     ks = car[2]
     kt = car[3]
     ct = car[4]
-    xr, xrd = road_eval(rp, t, ts)
+    xr, xrd = road_eval(rp, iv, t)
     d = y[0] - y[2]
     tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
     if seg >= 0:
@@ -115,7 +115,13 @@ def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
 
 
 @njit(cache=True, error_model="numpy")
-def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
+def rhs_call(t, iv, y, car, grav, kind, lp, seg, rp, dy):
+    """:func:`rhs` as a real call, for rare paths (keeps the compiled kernel small)."""
+    return rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy)
+
+
+@njit(cache=True, error_model="numpy")
+def _event_values(t, iv, y, car, grav, kind, lp, seg, rp, work):
     """Signed distances to leaving ``seg``: leave down if ``g_lo < 0``, up if ``g_hi > 0``."""
     if seg >= 0:
         s = law_switch_var(kind, lp, y)
@@ -123,7 +129,7 @@ def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
         # the upper edge belongs to the next segment
         return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
     j = -seg - 1
-    f, _, _ = rhs(t, ts, y, car, grav, kind, lp, seg, rp, work)
+    f, _, _ = rhs_call(t, iv, y, car, grav, kind, lp, seg, rp, work)
     fa = law_force(kind, lp, j, y)
     fb = law_force(kind, lp, j + 1, y)
     return f - min(fa, fb), f - max(fa, fb)
@@ -137,16 +143,16 @@ def _dense(theta, y0, r2, r3, r4, r5, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _settle_segment(t, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work):
+def _settle_segment(t, iv, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work):
     """Segment to continue in after reaching edge ``edge`` from ``seg_from``
     heading to ``seg_to``: ``seg_to`` if the flow there leaves the edge,
     a sliding mode if both sides push onto the edge, else stay (grazing)."""
     up = seg_to > seg_from
-    rhs(t, t, y, car, grav, kind, lp, seg_to, rp, work)
+    rhs_call(t, iv, y, car, grav, kind, lp, seg_to, rp, work)
     sdot_to = work[1] - work[3]
     if sdot_to == 0.0 or (sdot_to > 0.0) == up or not law_can_slide(kind):
         return seg_to
-    rhs(t, t, y, car, grav, kind, lp, seg_from, rp, work)
+    rhs_call(t, iv, y, car, grav, kind, lp, seg_from, rp, work)
     sdot_from = work[1] - work[3]
     if sdot_from != 0.0 and (sdot_from > 0.0) == up:
         return -(edge + 1)  # both sides push onto the edge: slide
@@ -154,32 +160,11 @@ def _settle_segment(t, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _emit(tg, ts, y, car, grav, kind, lp, seg, rp, work, row, store, out, k, w0, w1, acc):
-    f, tyre, xr = rhs(tg, ts, y, car, grav, kind, lp, seg, rp, work)
-    row[0] = tg
-    row[1] = xr
-    row[2] = y[0]
-    row[3] = y[1]
-    row[4] = work[1]
-    row[5] = y[2]
-    row[6] = y[3]
-    row[7] = work[3]
-    row[8] = y[0] - y[2]
-    row[9] = y[1] - y[3]
-    row[10] = f
-    row[11] = tyre
-    if store:
-        for q in range(N_OUT):
-            out[q, k] = row[q]
-    if w0 <= tg <= w1:
-        for q in range(N_METRIC):
-            v = row[_METRIC_ROWS[q]]
-            if v > acc[q, 0]:
-                acc[q, 0] = v
-            if v < acc[q, 1]:
-                acc[q, 1] = v
-            acc[q, 2] += v * v
-            acc[q, 3] += 1.0
+def _write_acc(acc, q, mx, mn, s2):
+    acc[q, 0] = mx
+    acc[q, 1] = mn
+    acc[q, 2] = s2
+    acc[q, 3] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -199,8 +184,9 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     rtol, atol : error tolerances (adaptive mode)
     hmax : largest step, s; hfixed : fixed step, s (> 0 selects fixed-step mode)
     w0, w1 : metric window, s
-    store, k0 : write grid points ``k >= k0`` into ``out`` (N_OUT, n_out - k0); ``acc`` (N_METRIC, 4)
-        receives max, min, sum of squares, count in the window
+    store, k0 : if ``store``, write grid points ``k >= k0`` into ``out`` (N_OUT, n_out - k0);
+        else accumulate into ``acc`` (N_METRIC, 4) the max, min, sum of squares
+        and (row 0 only) count of the METRIC_NAMES quantities in the window
     info : (N_INFO,) status, failure time, failing component, step counters
     """
     ny = y_init.size
@@ -213,12 +199,10 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     r4 = np.empty(ny)
     r5 = np.empty(ny)
     work = np.empty(ny)
-    row = np.empty(N_OUT)
-    for q in range(N_METRIC):
-        acc[q, 0] = -np.inf
-        acc[q, 1] = np.inf
-        acc[q, 2] = 0.0
-        acc[q, 3] = 0.0
+    mx0 = mx1 = mx2 = mx3 = mx4 = mx5 = mx6 = -np.inf
+    mn0 = mn1 = mn2 = mn3 = mn4 = mn5 = mn6 = np.inf
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = 0.0
+    cnt = 0.0
     for q in range(N_INFO):
         info[q] = 0.0
 
@@ -230,9 +214,9 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     seg = law_segment_of(kind, lp, law_switch_var(kind, lp, y))
     lo, _ = law_edges(kind, lp, seg)
     if law_switch_var(kind, lp, y) == lo and seg > 0:
-        rhs(t, t, y, car, grav, kind, lp, seg, rp, work)
+        rhs_call(t, ib, y, car, grav, kind, lp, seg, rp, work)
         if work[1] - work[3] < 0.0:
-            seg = _settle_segment(t, y, car, grav, kind, lp, seg, seg - 1, seg - 1, rp, work)
+            seg = _settle_segment(t, ib, y, car, grav, kind, lp, seg, seg - 1, seg - 1, rp, work)
     nseg = law_nseg(kind, lp)
 
     adaptive = hfixed <= 0.0
@@ -247,9 +231,6 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
     n_steps = 0
     n_inplace = 0
     while True:
-        if need_k1:
-            rhs(t, t, y, car, grav, kind, lp, seg, rp, k[0])
-            need_k1 = False
         if t >= t_end:
             break
         n_steps += 1
@@ -268,16 +249,18 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
             hs = t_lim - t
             hit = True
         t1 = t_lim if hit else t + hs
-        ts = t
-        # stages 2..7 (k[0] holds f(t, y); the 7th stage is f(t1, y1))
-        for st in range(1, 7):
+        iv = ib  # road interval of this step
+        # stages (k[0] = f(t, y) is reused from the previous step unless the
+        # segment or road interval changed; the 7th stage is f(t1, y1))
+        for st in range(0 if need_k1 else 1, 7):
             for i in range(ny):
                 acc_i = 0.0
                 for j in range(st):
                     acc_i += _A[st, j] * k[j, i]
                 yt[i] = y[i] + hs * acc_i
             tst = t1 if st >= 5 else t + _C[st] * hs
-            rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
+            rhs(tst, iv, yt, car, grav, kind, lp, seg, rp, k[st])
+        need_k1 = False
         for i in range(ny):
             y1[i] = yt[i]
 
@@ -316,8 +299,8 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
 
         # did the switching variable leave the segment during the step?
         if nseg > 1 and not located:
-            g0lo, g0hi = _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work)
-            glo, ghi = _event_values(t1, ts, y1, car, grav, kind, lp, seg, rp, work)
+            g0lo, g0hi = _event_values(t, iv, y, car, grav, kind, lp, seg, rp, work)
+            glo, ghi = _event_values(t1, iv, y1, car, grav, kind, lp, seg, rp, work)
             down = glo < 0.0
             if down or ghi > 0.0:
                 # phi > 0 once the edge is crossed; Illinois root finding on theta
@@ -333,7 +316,7 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
                     for _it in range(80):
                         theta = b_ - fb * (b_ - a_) / (fb - fa)
                         _dense(theta, y, r2, r3, r4, r5, yt)
-                        gl, gh = _event_values(t + theta * hs, ts, yt, car, grav, kind, lp, seg, rp, work)
+                        gl, gh = _event_values(t + theta * hs, iv, yt, car, grav, kind, lp, seg, rp, work)
                         fm = sgn * (gl if down else gh)
                         if fm > 0.0:
                             b_ = theta
@@ -361,7 +344,7 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
                     # switch in place, no step
                     n_inplace += 1
                     if seg >= 0:
-                        seg = _settle_segment(t, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
+                        seg = _settle_segment(t, ib, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
                     else:
                         seg = seg_next
                     need_k1 = True
@@ -380,9 +363,54 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
             if tg >= t1 and not (last and tg <= t_end + 1e-9 * dt_out):
                 break
             theta = min((tg - t) / hs, 1.0)
+            if (k_out < k0) if store else not (w0 <= tg <= w1):
+                k_out += 1
+                continue
             _dense(theta, y, r2, r3, r4, r5, yt)
-            _emit(tg, ts, yt, car, grav, kind, lp, seg, rp, work, row, store and k_out >= k0, out, k_out - k0,
-                  w0, w1, acc)
+            f, tyre, xr = rhs(tg, iv, yt, car, grav, kind, lp, seg, rp, work)
+            if store:
+                kk = k_out - k0
+                out[0, kk] = tg
+                out[1, kk] = xr
+                out[2, kk] = yt[0]
+                out[3, kk] = yt[1]
+                out[4, kk] = work[1]
+                out[5, kk] = yt[2]
+                out[6, kk] = yt[3]
+                out[7, kk] = work[3]
+                out[8, kk] = yt[0] - yt[2]
+                out[9, kk] = yt[1] - yt[3]
+                out[10, kk] = f
+                out[11, kk] = tyre
+            else:
+                # metrics kept in local scalars (registers), written to acc at the end
+                q0 = work[1]
+                q1 = yt[0]
+                q2 = yt[0] - yt[2]
+                q3 = work[3]
+                q6 = yt[1] - yt[3]
+                mx0 = max(mx0, q0)
+                mn0 = min(mn0, q0)
+                s0 += q0 * q0
+                mx1 = max(mx1, q1)
+                mn1 = min(mn1, q1)
+                s1 += q1 * q1
+                mx2 = max(mx2, q2)
+                mn2 = min(mn2, q2)
+                s2 += q2 * q2
+                mx3 = max(mx3, q3)
+                mn3 = min(mn3, q3)
+                s3 += q3 * q3
+                mx4 = max(mx4, tyre)
+                mn4 = min(mn4, tyre)
+                s4 += tyre * tyre
+                mx5 = max(mx5, f)
+                mn5 = min(mn5, f)
+                s5 += f * f
+                mx6 = max(mx6, q6)
+                mn6 = min(mn6, q6)
+                s6 += q6 * q6
+                cnt += 1.0
             k_out += 1
         t = t1
         for i in range(ny):
@@ -397,7 +425,7 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
             h_loc = 0.0
             h = h_after if adaptive else hfixed
             if seg >= 0:
-                seg = _settle_segment(t, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
+                seg = _settle_segment(t, ib, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
             else:
                 seg = seg_next
             need_k1 = True
@@ -406,6 +434,14 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
         elif adaptive:
             h = max(h, hs * fac)  # a clipped step: keep the larger proposal
     info[INFO_T] = t
+    _write_acc(acc, 0, mx0, mn0, s0)
+    _write_acc(acc, 1, mx1, mn1, s1)
+    _write_acc(acc, 2, mx2, mn2, s2)
+    _write_acc(acc, 3, mx3, mn3, s3)
+    _write_acc(acc, 4, mx4, mn4, s4)
+    _write_acc(acc, 5, mx5, mn5, s5)
+    _write_acc(acc, 6, mx6, mn6, s6)
+    acc[0, 3] = cnt
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
