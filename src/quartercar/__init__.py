@@ -12,7 +12,9 @@ frequency-domain metrics.
 10.56
 """
 
-from . import dampers, metrics, roads
+from . import batch, dampers, metrics, roads
+from .batch import simulate_batch
+from .calibrate import calibrate
 from .errors import InputError, SimulationError
 from .simulate import RESULT_NAMES, SimulationResult, SolverOptions, simulate
 from .vehicle import QuarterCar
@@ -25,6 +27,9 @@ __all__ = [
     "roads",
     "metrics",
     "simulate",
+    "simulate_batch",
+    "calibrate",
+    "batch",
     "SimulationResult",
     "SolverOptions",
     "RESULT_NAMES",
