@@ -1,0 +1,445 @@
+"""Cross-check against an independent multibody engine (Exudyn), as the paper
+checked its Simulink model against Adams (Table 2, Fig. 7).
+
+The quarter car is rebuilt in Exudyn as a multibody model in the way the paper
+built it in Adams (its Fig. 6):
+
+* three point masses (``NodePoint`` + ``ObjectMassPoint``) stacked on a
+  vertical line: the road base, the unsprung mass ``m_u`` and the sprung mass
+  ``m_s``;
+* each mass is restricted to vertical motion by two coordinate constraints
+  (``CoordinateConstraint`` fixing its x and y to the ground), the counterpart
+  of Adams' translational joints;
+* the base's vertical coordinate is prescribed by the road: a coordinate
+  constraint to the ground whose offset is a Python user function returning
+  ``road.displacement(t)`` (and ``road.velocity(t)`` for its time
+  derivative), like Adams' motion on the base joint;
+* the tyre is a linear ``ObjectConnectorSpringDamper`` (``k_t``, ``c_t``)
+  between base and unsprung mass, the suspension spring another one
+  (``k_s``) between unsprung and sprung mass, and the shock absorber a third
+  one in parallel whose force is a Python user function calling the law's
+  ``force(v)`` with the connector's elongation rate ``v = x_s' - x_u'``.
+
+Exudyn integrates this index-3 DAE with its implicit generalized-alpha solver
+(here with spectral radius 1, the trapezoidal/Newmark limit: second order,
+no numerical damping) at a fixed step that divides the output spacing, so
+that its sensors sample exactly the grid of :func:`quartercar.simulate`.
+Accelerations are Exudyn's own node accelerations, which satisfy the equations
+of motion at the sampled state (the tests check them against the connector
+forces, Newton's second law), so peaks of the acceleration are compared at
+consistent states even across the force jumps of the piecewise law.
+
+Exudyn is optional (``pip install quartercar[validate]``); it is imported only
+inside the functions that need it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dampers.base import Damper
+from ..errors import InputError, SimulationError, positive
+from ..roads import Road
+from ..simulate import RESULT_NAMES, SimulationResult, SolverOptions, _gravity, initial_state, simulate
+from ..vehicle import QuarterCar
+
+#: the four time histories of the paper's Fig. 7, in its order (i)-(iv)
+QUANTITIES = ("body_acc", "body_disp", "susp_defl", "wheel_acc")
+#: compared metrics: peak and RMS of each quantity (names as in SimulationResult.metrics())
+METRICS = tuple(f"{kind}_{q}" for q in QUANTITIES for kind in ("peak", "rms"))
+#: default largest Exudyn step, s (refined so that it divides dt_out)
+DEFAULT_STEP = 2.5e-4
+#: agreement the cross-check must reach on every metric (relative)
+TOLERANCE = 5e-3
+
+INSTALL_HINT = "install the extra with: pip install 'quartercar[validate]'"
+
+# vertical reference positions of base, unsprung and sprung mass, m: they only
+# give the springs a length (their reference length), forces depend on changes
+_Z_BASE, _Z_WHEEL, _Z_BODY = 0.0, 0.3, 0.8
+
+
+def require_exudyn():
+    """Import and return the ``exudyn`` module.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        With a one-line message on how to install the optional extra.
+    """
+    try:
+        import exudyn
+    except ImportError as e:
+        raise ModuleNotFoundError(f"Exudyn is not available ({e}); {INSTALL_HINT}") from None
+    return exudyn
+
+
+def gravity_value(gravity: bool | float) -> float:
+    """Gravity setting of a scenario (``True``/``False``/value) as m/s^2."""
+    return _gravity(gravity)
+
+
+def exudyn_step(dt_out: float, max_step: float = DEFAULT_STEP) -> float:
+    """Largest step <= ``max_step`` (s) that divides ``dt_out`` (s) a whole number of times."""
+    dt_out = positive("dt_out", dt_out)
+    max_step = positive("step", max_step)
+    return dt_out / math.ceil(dt_out / max_step - 1e-9)
+
+
+def simulate_exudyn(
+    car: QuarterCar,
+    damper: Damper,
+    road: Road,
+    t_end: float = 10.0,
+    *,
+    dt_out: float = 1e-3,
+    initial: str = "rest",
+    gravity: float = 0.0,
+    step: float = DEFAULT_STEP,
+    label: str = "",
+) -> SimulationResult:
+    """Simulate the quarter car (Eq. 6-7) as an Exudyn multibody model.
+
+    Parameters
+    ----------
+    car : QuarterCar
+    damper : Damper
+        A memoryless law (``n_states == 0``) with a ``force(v)`` method, N.
+    road : Road
+        Prescribed vertical motion of the tyre base, m.
+    t_end : float
+        End time, s; the run ends on the last output sample ``<= t_end``.
+    dt_out : float
+        Output (sensor) spacing, s.
+    initial : {"rest", "equilibrium"}
+        Initial state, as in :func:`quartercar.simulate`.
+    gravity : float
+        Gravitational acceleration, m/s^2 (0 = coordinates from static
+        equilibrium, the paper's setting).
+    step : float
+        Largest time step of the generalized-alpha solver, s; refined to
+        divide ``dt_out`` (see :func:`exudyn_step`).
+    label : str
+
+    Returns
+    -------
+    SimulationResult
+        Same arrays and units as :func:`quartercar.simulate`, every one taken
+        from Exudyn's sensors (node displacements, velocities, accelerations
+        and connector forces). ``stats`` holds ``step`` (s), ``steps``,
+        ``wall_time`` (s, model build and solve) and ``spring_force`` (N,
+        tension of the suspension spring connector on the output grid).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If Exudyn is not installed.
+    SimulationError
+        If Exudyn's solver fails or its sensors miss the output grid.
+    """
+    exu = require_exudyn()
+    from exudyn.itemInterface import (
+        CoordinateConstraint,
+        LoadMassProportional,
+        MarkerBodyMass,
+        MarkerBodyPosition,
+        MarkerNodeCoordinate,
+        NodePoint,
+        NodePointGround,
+        ObjectConnectorSpringDamper,
+        ObjectMassPoint,
+        SensorNode,
+        SensorObject,
+    )
+
+    if damper.n_states or not hasattr(damper, "force"):
+        raise InputError(
+            f"The parameter 'damper' must be a memoryless law f(v) for the Exudyn model "
+            f"(got {type(damper).__name__} with {damper.n_states} internal states)."
+        )
+    t_end = positive("t_end", t_end)
+    dt_out = positive("dt_out", dt_out)
+    if dt_out > t_end:
+        raise InputError(f"The parameter 'dt_out' must not exceed 't_end' ({dt_out:g} > {t_end:g}).")
+    gravity = float(gravity)
+    h = exudyn_step(dt_out, step)
+    n_out = int(math.floor(t_end / dt_out + 1e-9)) + 1
+    t_last = (n_out - 1) * dt_out
+    n_steps = int(round(t_last / h))
+    y0 = initial_state(car, damper, road, initial, gravity)
+
+    wall0 = time.perf_counter()
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
+
+    def mass_point(z_ref: float, mass: float, x0: float, v0: float):
+        node = mbs.AddNode(NodePoint(referenceCoordinates=[0.0, 0.0, z_ref], initialCoordinates=[0.0, 0.0, x0],
+                                     initialVelocities=[0.0, 0.0, v0]))
+        body = mbs.AddObject(ObjectMassPoint(mass=mass, nodeNumber=node))
+        for axis in (0, 1):  # x and y fixed: vertical motion only (Adams' translational joint)
+            m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=axis))
+            mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, m]))
+        return node, body
+
+    xr0 = float(road.displacement(0.0)[0])
+    vr0 = float(road.velocity(0.0)[0])
+    # the base's mass is irrelevant: its motion is prescribed by the constraint below
+    n_base, b_base = mass_point(_Z_BASE, 1.0, xr0, vr0)
+    n_wheel, b_wheel = mass_point(_Z_WHEEL, car.m_u, y0[2], y0[3])
+    n_body, b_body = mass_point(_Z_BODY, car.m_s, y0[0], y0[1])
+
+    def road_offset(mbs, t, item, l_off):
+        return float(road.displacement(t)[0])
+
+    def road_offset_t(mbs, t, item, l_off):
+        return float(road.velocity(t)[0])
+
+    m_base_z = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_base, coordinate=2))
+    mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, m_base_z], offsetUserFunction=road_offset,
+                                       offsetUserFunction_t=road_offset_t))
+
+    mk_base, mk_wheel, mk_body = (mbs.AddMarker(MarkerBodyPosition(bodyNumber=b)) for b in (b_base, b_wheel, b_body))
+    tyre = mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[mk_base, mk_wheel], referenceLength=_Z_WHEEL - _Z_BASE,
+                                                     stiffness=car.k_t, damping=car.c_t))
+    spring = mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[mk_wheel, mk_body],
+                                                       referenceLength=_Z_BODY - _Z_WHEEL, stiffness=car.k_s))
+
+    def shock_absorber(mbs, t, item, delta_l, delta_l_t, stiffness, damping, force):
+        # tension > 0 in rebound (extension), as the laws' sign convention (Eq. 1-2)
+        return float(damper.force(delta_l_t))
+
+    shock = mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[mk_wheel, mk_body],
+                                                      referenceLength=_Z_BODY - _Z_WHEEL,
+                                                      springForceUserFunction=shock_absorber))
+    if gravity:
+        for b in (b_wheel, b_body):
+            mbs.AddLoad(LoadMassProportional(markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=b)),
+                                             loadVector=[0.0, 0.0, -gravity]))
+
+    ov = exu.OutputVariableType
+    sensors = {}
+    for key, node in (("base", n_base), ("wheel", n_wheel), ("body", n_body)):
+        for var in ("Displacement", "Velocity", "Acceleration"):
+            sensors[key, var] = mbs.AddSensor(SensorNode(nodeNumber=node, outputVariableType=getattr(ov, var),
+                                                         storeInternal=True, writeToFile=False))
+    for key, obj in (("tyre", tyre), ("spring", spring), ("shock", shock)):
+        sensors[key, "Force"] = mbs.AddSensor(SensorObject(objectNumber=obj, outputVariableType=ov.Force,
+                                                           storeInternal=True, writeToFile=False))
+    mbs.Assemble()
+
+    ss = exu.SimulationSettings()
+    ti = ss.timeIntegration
+    ti.endTime = t_last
+    ti.numberOfSteps = n_steps
+    ti.verboseMode = 0
+    ti.generalizedAlpha.spectralRadius = 1.0  # no numerical damping (trapezoidal limit)
+    ti.newton.relativeTolerance = 1e-10
+    ti.newton.absoluteTolerance = 1e-12
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = dt_out
+    ss.show.statistics = False
+    ss.show.computationTime = False
+    if not mbs.SolveDynamic(ss):
+        raise SimulationError("Exudyn's generalized-alpha solver did not converge; try a smaller --exudyn-step.")
+    wall = time.perf_counter() - wall0
+
+    def z(key, var):  # vertical component of a stored sensor: columns t, x, y, z
+        return mbs.GetSensorStoredData(sensors[key, var])[:, 3]
+
+    t = mbs.GetSensorStoredData(sensors["body", "Displacement"])[:, 0]
+    grid = np.arange(n_out) * dt_out
+    if t.shape != grid.shape or np.max(np.abs(t - grid)) > 1e-9:
+        raise SimulationError(f"Exudyn's sensors did not sample the output grid ({t.size} samples, {n_out} expected).")
+    x_s, x_u = z("body", "Displacement"), z("wheel", "Displacement")
+    v_s, v_u = z("body", "Velocity"), z("wheel", "Velocity")
+    # connector force vectors point from marker 0 to marker 1 (+z): z component = tension
+    rows = {
+        "t": grid,
+        "road": z("base", "Displacement"),
+        "body_disp": x_s,
+        "body_vel": v_s,
+        "body_acc": z("body", "Acceleration"),
+        "wheel_disp": x_u,
+        "wheel_vel": v_u,
+        "wheel_acc": z("wheel", "Acceleration"),
+        "susp_defl": x_s - x_u,
+        "damper_vel": v_s - v_u,
+        "damper_force": z("shock", "Force"),
+        "tyre_force": -z("tyre", "Force"),  # tyre force is positive in compression
+    }
+    data = np.vstack([rows[n] for n in RESULT_NAMES])
+    stats = {"step": h, "steps": n_steps, "wall_time": wall, "spring_force": z("spring", "Force")}
+    return SimulationResult(data, stats, label or getattr(damper, "name", ""))
+
+
+@dataclass
+class Comparison:
+    """Both engines' runs of one damper law and their metrics."""
+
+    name: str
+    quartercar: SimulationResult
+    exudyn: SimulationResult
+    wall_quartercar: float
+    wall_exudyn: float
+    table: list = field(default_factory=list)  # rows (metric, model, quartercar, exudyn, rel_diff)
+
+    @property
+    def max_rel_diff(self) -> float:
+        return max(abs(r[4]) for r in self.table)
+
+
+def compare_metrics(name: str, ours: SimulationResult, theirs: SimulationResult) -> list:
+    """Rows ``(metric, model, quartercar, exudyn, rel_diff)`` for :data:`METRICS`.
+
+    ``rel_diff = (exudyn - quartercar) / |quartercar|``.
+    """
+    a, b = ours.metrics(), theirs.metrics()
+    return [(m, name, a[m], b[m], (b[m] - a[m]) / abs(a[m]) if a[m] else math.inf * (b[m] != 0)) for m in METRICS]
+
+
+def timed_simulate(car, damper, road, t_end, *, repeat: int = 3, **kwargs) -> tuple[SimulationResult, float]:
+    """:func:`quartercar.simulate` and its best wall time (s) over ``repeat`` runs.
+
+    Call once beforehand to warm up: the first call compiles the kernel.
+    """
+    best, res = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        res = simulate(car, damper, road, t_end, **kwargs)
+        best = min(best, time.perf_counter() - t0)
+    return res, best
+
+
+def split_laws(dampers: dict) -> tuple[dict, dict]:
+    """(laws Exudyn can run, laws skipped with the reason) from named damper laws."""
+    run, skipped = {}, {}
+    for name, law in dampers.items():
+        if law.n_states:
+            skipped[name] = (f"{type(law).__name__} has {law.n_states} internal state(s); the Exudyn model "
+                             "would need the law's state equations as ODE1 coordinates (not built)")
+        else:
+            run[name] = law
+    return run, skipped
+
+
+def cross_check(
+    car: QuarterCar,
+    dampers: dict,
+    road: Road,
+    t_end: float = 10.0,
+    *,
+    dt_out: float = 1e-3,
+    initial: str = "rest",
+    gravity: float = 0.0,
+    solver: SolverOptions | None = None,
+    step: float = DEFAULT_STEP,
+    progress=None,
+) -> list[Comparison]:
+    """Run quartercar and Exudyn on each memoryless law and compare the metrics.
+
+    Parameters
+    ----------
+    car, road : QuarterCar, Road
+    dampers : dict
+        Named memoryless laws (use :func:`split_laws` to drop laws with state).
+    t_end, dt_out, initial, gravity, solver
+        As in :func:`quartercar.simulate` (gravity in m/s^2).
+    step : float
+        Largest Exudyn step, s.
+    progress : callable, optional
+        ``progress(text, done)``: called before each engine run with what
+        starts (``text``) and whether a run has just finished (``done``), and
+        once more (``"", True``) at the end; e.g. to drive a tqdm bar.
+
+    Returns
+    -------
+    list of Comparison
+    """
+    require_exudyn()
+    kw = dict(dt_out=dt_out, initial=initial, gravity=float(gravity) or False)
+    # warm-up: the first call compiles the kernel (laws of one kind share it)
+    for law in dampers.values():
+        simulate(car, law, road, min(t_end, 10 * dt_out), dt_out=dt_out, solver=solver)
+    out = []
+    for name, law in dampers.items():
+        if progress:
+            progress(f"{name}: quartercar", False)
+        ours, wall_q = timed_simulate(car, law, road, t_end, solver=solver, label=name, **kw)
+        if progress:
+            progress(f"{name}: Exudyn", True)
+        theirs = simulate_exudyn(car, law, road, t_end, step=step, label=name, **{**kw, "gravity": float(gravity)})
+        if progress:
+            progress("", True)
+        out.append(Comparison(name, ours, theirs, wall_q, theirs.stats["wall_time"],
+                              compare_metrics(name, ours, theirs)))
+    return out
+
+
+def validation_frame(comparisons: list[Comparison]):
+    """The validation table as a DataFrame: ``metric,model,quartercar,exudyn,rel_diff``."""
+    import pandas as pd
+
+    rows = [r for c in comparisons for r in c.table]
+    return pd.DataFrame(rows, columns=["metric", "model", "quartercar", "exudyn", "rel_diff"])
+
+
+def timing_frame(comparisons: list[Comparison]):
+    """Wall times (s) per law and engine and their ratio Exudyn / quartercar."""
+    import pandas as pd
+
+    rows = [(c.name, c.wall_quartercar, c.wall_exudyn, c.wall_exudyn / c.wall_quartercar,
+             c.exudyn.stats["step"], c.exudyn.stats["steps"]) for c in comparisons]
+    q = sum(c.wall_quartercar for c in comparisons)
+    e = sum(c.wall_exudyn for c in comparisons)
+    rows.append(("total", q, e, e / q, math.nan, sum(c.exudyn.stats["steps"] for c in comparisons)))
+    return pd.DataFrame(rows, columns=["model", "quartercar_s", "exudyn_s", "ratio", "exudyn_step_s", "exudyn_steps"])
+
+
+def overlay_figure(c: Comparison):
+    """The paper's Fig. 7 for one law with Exudyn in Adams' place.
+
+    Left column: the four time histories (i) body acceleration, (ii) body
+    displacement, (iii) suspension deflection, (iv) unsprung mass
+    acceleration from both engines; right column: their difference
+    (Exudyn - quartercar), in the same units.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from ..simulate import LABELS, UNITS
+
+    from matplotlib.ticker import MaxNLocator
+
+    short = {"body_acc": "Body acc.", "body_disp": "Body disp.", "susp_defl": "Susp. defl.", "wheel_acc": "Wheel acc."}
+    fig, axes = plt.subplots(len(QUANTITIES), 2, sharex=True, figsize=(11, 9),
+                             gridspec_kw={"width_ratios": (2.2, 1)})
+    t = c.quartercar.t
+    for i, q in enumerate(QUANTITIES):
+        a, b = getattr(c.quartercar, q), getattr(c.exudyn, q)
+        ax, ad = axes[i]
+        ax.plot(t, a, color="C0", lw=1.4, label="quartercar (DOPRI5, event location)")
+        ax.plot(t, b, color="C3", lw=1.0, ls="--", label="Exudyn (multibody, generalized-alpha)")
+        ax.set_ylabel(f"{short[q]} [{UNITS[q]}]")
+        ax.set_title(f"({('i', 'ii', 'iii', 'iv')[i]}) {LABELS[q]}", fontsize=9, loc="left")
+        ax.grid(True, alpha=0.3)
+        ad.plot(t, b - a, color="k", lw=0.8)
+        ad.set_ylabel(f"Difference [{UNITS[q]}]")
+        if i == 0:
+            ad.set_title("Exudyn - quartercar", fontsize=9, loc="left")
+        ad.grid(True, alpha=0.3)
+        ad.xaxis.set_major_locator(MaxNLocator(5))
+    axes[0, 0].legend(fontsize=8, loc="upper right")
+    for ax in axes[-1]:
+        ax.set_xlabel("Time [s]")
+    fig.suptitle(f"{c.name} damper: quartercar vs Exudyn on the paper bump (Fig. 7 with Exudyn in place of Adams); "
+                 f"max |rel. diff| of peak/RMS = {100 * c.max_rel_diff:.3f} %", fontsize=10)
+    fig.tight_layout()
+    return fig
