@@ -68,7 +68,7 @@ def run(a: argparse.Namespace) -> int:
     a.out.mkdir(parents=True, exist_ok=True)
     table = v.validation_frame(comps)
     timing = v.timing_frame(comps)
-    write_frame(a.out / "validation.csv", table)
+    write_frame(a.out / "validation.csv", table, float_format="%.12g")
     write_frame(a.out / "timing.csv", timing)
     for c in comps:
         save_figure(v.overlay_figure(c), a.out / f"overlay_{c.name}.png")

@@ -194,11 +194,14 @@ def simulate_exudyn(
     n_wheel, b_wheel = mass_point(_Z_WHEEL, car.m_u, y0[2], y0[3])
     n_body, b_body = mass_point(_Z_BODY, car.m_s, y0[0], y0[1])
 
+    road_x = _RoadTable(road, h, n_steps)
+    road_v = road_x.velocity
+
     def road_offset(mbs, t, item, l_off):
-        return float(road.displacement(t)[0])
+        return road_x.displacement(t)
 
     def road_offset_t(mbs, t, item, l_off):
-        return float(road.velocity(t)[0])
+        return road_v(t)
 
     m_base_z = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_base, coordinate=2))
     mbs.AddObject(CoordinateConstraint(markerNumbers=[m_ground, m_base_z], offsetUserFunction=road_offset,
@@ -274,8 +277,44 @@ def simulate_exudyn(
         "tyre_force": -z("tyre", "Force"),  # tyre force is positive in compression
     }
     data = np.vstack([rows[n] for n in RESULT_NAMES])
-    stats = {"step": h, "steps": n_steps, "wall_time": wall, "spring_force": z("spring", "Force")}
+    stats = {"step": h, "steps": n_steps, "wall_time": wall, "spring_force": z("spring", "Force"),
+             "road_off_grid_calls": road_x.misses}
     return SimulationResult(data, stats, label or getattr(damper, "name", ""))
+
+
+class _RoadTable:
+    """``road.displacement`` / ``road.velocity`` at scalar times, tabulated on
+    the solver's step times.
+
+    Exudyn evaluates the prescribed offset several times per step, always at
+    step times; one vectorised call of the road up front replaces tens of
+    thousands of scalar calls. A time within 1e-9 s of a step time (Exudyn's
+    accumulated round-off is ~1e-11 s) takes the tabulated value, any other
+    time (a few calls per run) a direct call.
+    """
+
+    def __init__(self, road: Road, h: float, n_steps: int) -> None:
+        self.road, self.h = road, h
+        grid = np.arange(n_steps + 1) * h
+        self.grid = grid
+        self.x = road.displacement(grid)
+        self.v = road.velocity(grid)
+        self.misses = 0
+
+    def _index(self, t: float) -> int:
+        k = int(round(t / self.h))
+        if 0 <= k < self.grid.size and abs(t - self.grid[k]) <= 1e-9:
+            return k
+        self.misses += 1
+        return -1
+
+    def displacement(self, t: float) -> float:
+        k = self._index(t)
+        return float(self.x[k]) if k >= 0 else float(self.road.displacement(t)[0])
+
+    def velocity(self, t: float) -> float:
+        k = self._index(t)
+        return float(self.v[k]) if k >= 0 else float(self.road.velocity(t)[0])
 
 
 @dataclass
