@@ -39,7 +39,8 @@ def run(a: argparse.Namespace) -> int:
     t_end = positive("--t-end", a.t_end) if a.t_end is not None else sc.t_end
     step = positive("--exudyn-step", a.exudyn_step) if a.exudyn_step is not None else v.DEFAULT_STEP
     if t_end < sc.dt_out:
-        raise InputError(f"The parameter '--t-end' must be at least the output spacing {sc.dt_out:g} s (got {t_end:g}).")
+        raise InputError(f"The parameter '--t-end' must be at least the output spacing {sc.dt_out:g} s "
+                         f"(got {t_end:g}).")
     if a.out.exists() and not a.out.is_dir():
         raise InputError(f"The parameter '--out' must be a directory (got the file '{a.out}').")
     try:
@@ -73,10 +74,12 @@ def run(a: argparse.Namespace) -> int:
     for c in comps:
         save_figure(v.overlay_figure(c), a.out / f"overlay_{c.name}.png")
 
-    print(f"quartercar vs Exudyn on {sc.road.name}, t_end = {t_end:g} s, Exudyn step = {comps[0].exudyn.stats['step']:g} s")
+    h = comps[0].exudyn.stats["step"]
+    print(f"quartercar vs Exudyn on {sc.road.name}, t_end = {t_end:g} s, Exudyn step = {h:g} s")
     for c in comps:
         print(f"  {c.name:<12s} max |rel_diff| = {100 * c.max_rel_diff:.4f} %   wall time: quartercar "
-              f"{c.wall_quartercar * 1e3:.1f} ms, Exudyn {c.wall_exudyn:.2f} s (ratio {c.wall_exudyn / c.wall_quartercar:.0f})")
+              f"{c.wall_quartercar * 1e3:.1f} ms, Exudyn {c.wall_exudyn:.2f} s "
+              f"(ratio {c.wall_exudyn / c.wall_quartercar:.0f})")
     tot = timing.iloc[-1]
     print(f"  total wall time: quartercar {tot.quartercar_s * 1e3:.1f} ms, Exudyn {tot.exudyn_s:.2f} s, "
           f"ratio Exudyn/quartercar = {tot.ratio:.0f}")

@@ -208,7 +208,8 @@ def simulate_exudyn(
                                        offsetUserFunction_t=road_offset_t))
 
     mk_base, mk_wheel, mk_body = (mbs.AddMarker(MarkerBodyPosition(bodyNumber=b)) for b in (b_base, b_wheel, b_body))
-    tyre = mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[mk_base, mk_wheel], referenceLength=_Z_WHEEL - _Z_BASE,
+    tyre = mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[mk_base, mk_wheel],
+                                                     referenceLength=_Z_WHEEL - _Z_BASE,
                                                      stiffness=car.k_t, damping=car.c_t))
     spring = mbs.AddObject(ObjectConnectorSpringDamper(markerNumbers=[mk_wheel, mk_body],
                                                        referenceLength=_Z_BODY - _Z_WHEEL, stiffness=car.k_s))
