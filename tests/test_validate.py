@@ -187,3 +187,19 @@ def test_exudyn_step_divides_output_spacing():
     assert v.exudyn_step(1e-3, 3e-4) == pytest.approx(2.5e-4)
     h = v.exudyn_step(2e-3, 7e-4)
     assert h <= 7e-4 and (2e-3 / h) == pytest.approx(round(2e-3 / h))
+
+
+def test_gravity_equilibrium_start_and_tyre_damping_agree():
+    """The options the paper does not use: gravity, static-equilibrium start
+    (with the polynomial's force at rest a0 = 124.5 N) and tyre damping c_t."""
+    from quartercar import QuarterCar
+
+    car = QuarterCar(476.0, 50.0, 26400.0, 220000.0, c_t=300.0)
+    law = PAPER.dampers["polynomial"]
+    ours = v.simulate(car, law, PAPER.road, 1.2, initial="equilibrium", gravity=True)
+    theirs = v.simulate_exudyn(car, law, PAPER.road, 1.2, initial="equilibrium", gravity=9.80665)
+    # equilibrium start: at rest on its springs until the bump at 0.5 s
+    assert np.max(np.abs(theirs.body_acc[theirs.t < 0.49])) < 1e-6
+    assert theirs.body_disp[0] == pytest.approx(-(476 + 50) * 9.80665 / 220000 - (124.5 + 476 * 9.80665) / 26400)
+    for metric, _, a, b, rel in v.compare_metrics("polynomial", ours, theirs):
+        assert abs(rel) < v.TOLERANCE, (metric, a, b)
