@@ -21,10 +21,11 @@ def register(sub) -> None:
                     "through an Exudyn multibody model of the same quarter car, and write DIR/validation.csv "
                     "(metric,model,quartercar,exudyn,rel_diff), DIR/timing.csv and one overlay plot per law "
                     "(DIR/overlay_<law>.png, the paper's Fig. 7 with Exudyn in Adams' place). "
+                    "Exit code 1 if any metric differs by more than 0.5 %. "
                     "Needs the optional extra: pip install 'quartercar[validate]'.",
     )
     p.add_argument("--engine", choices=ENGINES, default="exudyn", help="independent engine (%(default)s)")
-    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output directory")
     p.add_argument("--scenario", type=Path, default=None, help="TOML scenario file (default: the paper's)")
     p.add_argument("--t-end", type=float, default=None, help="end time, s (default: the scenario's)")
     p.add_argument("--exudyn-step", type=float, default=None,
