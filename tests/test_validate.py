@@ -203,3 +203,17 @@ def test_gravity_equilibrium_start_and_tyre_damping_agree():
     assert theirs.body_disp[0] == pytest.approx(-(476 + 50) * 9.80665 / 220000 - (124.5 + 476 * 9.80665) / 26400)
     for metric, _, a, b, rel in v.compare_metrics("polynomial", ours, theirs):
         assert abs(rel) < v.TOLERANCE, (metric, a, b)
+
+
+@pytest.mark.parametrize("name", ["linear", "polynomial"])
+def test_remaining_difference_is_exudyns_second_order_error(name):
+    """Halving Exudyn's step divides the disagreement by ~4 (generalized alpha
+    with spectral radius 1 is second order): what is left is Exudyn's own
+    discretisation error, not a modelling difference."""
+    law = PAPER.dampers[name]
+    ours = v.simulate(PAPER.car, law, PAPER.road, 1.0)
+    errs = []
+    for h in (1e-3, 5e-4):
+        theirs = v.simulate_exudyn(PAPER.car, law, PAPER.road, 1.0, step=h)
+        errs.append(np.max(np.abs(theirs.body_disp - ours.body_disp)))
+    assert 3.0 < errs[0] / errs[1] < 5.0, errs
