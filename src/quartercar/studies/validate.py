@@ -24,6 +24,12 @@ Exudyn integrates this index-3 DAE with its implicit generalized-alpha solver
 (here with spectral radius 1, the trapezoidal/Newmark limit: second order,
 no numerical damping) at a fixed step that divides the output spacing, so
 that its sensors sample exactly the grid of :func:`quartercar.simulate`.
+The default step, 0.25 ms, puts Exudyn's own discretisation error on the
+paper case at about 1e-4 relative (the disagreement falls about fourfold per
+halving of the step: 0.19 %, 0.054 %, 0.013 % for the piecewise law at
+1, 0.5, 0.25 ms), well inside the 0.5 % the cross-check asks for. The
+piecewise law's force jumps at +-0.2 m/s (Eq. 1-2) are not located by
+Exudyn; they cost it one order of accuracy locally, which this step absorbs.
 Accelerations are Exudyn's own node accelerations, which satisfy the equations
 of motion at the sampled state (the tests check them against the connector
 forces, Newton's second law), so peaks of the acceleration are compared at
@@ -473,7 +479,7 @@ def overlay_figure(c: Comparison):
         ad.plot(t, b - a, color="k", lw=0.8)
         ad.set_ylabel(f"Difference [{UNITS[q]}]")
         if i == 0:
-            ad.set_title("Exudyn - quartercar", fontsize=9, loc="left")
+            ad.set_title("Exudyn - quartercar", fontsize=9, loc="left", pad=14)
         ad.grid(True, alpha=0.3)
         ad.xaxis.set_major_locator(MaxNLocator(5))
     axes[0, 0].legend(fontsize=8, loc="upper right")
