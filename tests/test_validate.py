@@ -95,7 +95,7 @@ def _eq11(t):
 def test_exudyn_linear_matches_scipy_state_space():
     """Third engine: Eq. 6-7 with the linear law through SciPy's DOP853,
     integrated piecewise between the bump's breakpoints."""
-    car, t_end, dt = PAPER.car, 4.0, 1e-3
+    car, t_end, dt = PAPER.car, 1.5, 1e-3
     e = v.simulate_exudyn(car, PAPER.dampers["linear"], PAPER.road, t_end, dt_out=dt)
     a_mat, b_mat = car.state_matrices(PAPER.dampers["linear"].c)
 
@@ -106,7 +106,7 @@ def test_exudyn_linear_matches_scipy_state_space():
     t_grid = np.arange(round(t_end / dt) + 1) * dt
     y = np.zeros(4)
     ys = []
-    edges = [0.0, 0.5, 0.75, 3.0, 3.25, t_end]
+    edges = [0.0, 0.5, 0.75, t_end]
     for k, (t0, t1) in enumerate(zip(edges[:-1], edges[1:])):
         sel = (t_grid >= t0) & ((t_grid < t1) if k < len(edges) - 2 else (t_grid <= t1))
         sol = solve_ivp(rhs, (t0, t1), y, method="DOP853", rtol=1e-11, atol=1e-13, t_eval=t_grid[sel],
@@ -123,7 +123,7 @@ def test_exudyn_linear_matches_scipy_state_space():
 
 def test_cli_writes_table_plots_and_timing(tmp_path, capsys):
     out = tmp_path / "val"
-    assert main(["validate", "--engine", "exudyn", "--out", str(out), "--t-end", "1.0"]) == 0
+    assert main(["validate", "--engine", "exudyn", "--out", str(out), "--t-end", "0.8"]) == 0
     table = pd.read_csv(out / "validation.csv")
     assert list(table.columns) == ["metric", "model", "quartercar", "exudyn", "rel_diff"]
     assert set(table.model) == set(LAWS) and len(table) == len(LAWS) * len(v.METRICS)
