@@ -724,9 +724,11 @@ def random_frf(
     f_min, f_max : float
         Band of the returned estimate, Hz.
     duration : float, optional
-        Analysed record, s (default: 16 segments with 50 % overlap).
+        Analysed record, s (default: 12.5 segments, i.e. 24 averages with 50 % overlap).
     nperseg : int, optional
-        Welch segment length in samples (default: resolution ``f_min / 4``).
+        Welch segment length in samples (default: the power of two giving a
+        resolution of ``f_min / 8`` or finer; long segments against the
+        leakage of the system's memory across segment edges).
     """
     from scipy.signal import coherence, csd, welch
 
@@ -740,9 +742,9 @@ def random_frf(
     dt_out = 1.0 / (40.0 * f_max)
     fs = 1.0 / dt_out
     if nperseg is None:
-        nperseg = int(2 ** math.ceil(math.log2(fs / (f_min / 4.0))))
+        nperseg = int(2 ** math.ceil(math.log2(fs / (f_min / 8.0))))
     seg_t = nperseg * dt_out
-    duration = 8.5 * seg_t if duration is None else positive("duration", duration)
+    duration = 12.5 * seg_t if duration is None else positive("duration", duration)
     settle = settle_time(car, damper) if settle is None else positive("settle", settle)
     road = random_road(duration + settle, rms, 0.5 * f_min, 1.5 * f_max, dt=2 * dt_out, seed=seed, profile=profile)
     res = simulate(car, damper, road, duration + settle, dt_out=dt_out, solver=solver)

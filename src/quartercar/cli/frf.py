@@ -1,0 +1,92 @@
+"""``quartercar frf``: frequency response of the quarter car for one damper law (CSV + Bode plot)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .. import frequency as fq
+from ..errors import InputError, positive
+from ..io import save_figure, write_frame
+from . import common
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "frf", help="frequency response (gain, phase) per metre of road displacement: CSV and Bode plot",
+        description="Frequency response of body acceleration, body displacement, suspension deflection, "
+                    "unsprung mass acceleration and tyre force per metre of road displacement. 'analytic' "
+                    "solves the linear state space (linear damper only); 'stepped-sine' drives the road with a "
+                    "sine of --amplitude at each frequency and keeps the fundamental (describing function, "
+                    "any law); 'random' is an H1 (Welch) estimate from a band-limited random road of RMS "
+                    "--amplitude. Writes DIR/frf.csv and DIR/frf.png.")
+    common.add_car_options(p)
+    common.add_damper_options(p)
+    p.add_argument("--method", default="analytic", help=f"one of {', '.join(fq.METHODS)} (%(default)s)")
+    p.add_argument("--amplitude", type=float, default=0.01,
+                   help="road amplitude, m: sine amplitude (stepped-sine) or RMS (random) (%(default)s)")
+    p.add_argument("--f-min", type=float, default=0.5, help="lowest frequency, Hz (%(default)s)")
+    p.add_argument("--f-max", type=float, default=20.0, help="highest frequency, Hz (%(default)s)")
+    p.add_argument("--points", type=int, default=100,
+                   help=f"frequencies, log-spaced, >= {fq.MIN_POINTS} (%(default)s; 'random' reports its "
+                        "Welch bins in the band instead)")
+    p.add_argument("--settle", type=float, default=None,
+                   help="settling time before the analysed periods, s (default: from the slowest mode)")
+    p.add_argument("--duration", type=float, default=None, help="random: analysed record, s (default: 24 averages)")
+    p.add_argument("--seed", type=int, default=0, help="random: road seed (%(default)s)")
+    p.add_argument("--out", type=Path, default=Path("frf"), help="output directory (%(default)s)")
+    p.set_defaults(func=run)
+
+
+def run(a: argparse.Namespace) -> int:
+    # validate everything before any work or output
+    if a.method not in fq.METHODS:
+        raise InputError(f"The parameter '--method' must be one of {', '.join(fq.METHODS)} (got {a.method!r}).")
+    car = common.car_from_args(a)
+    damper = common.damper_from_args(a)
+    try:
+        fq.frequency_grid(a.f_min, a.f_max, a.points)
+    except InputError as e:  # name the CLI option, not the library parameter
+        raise InputError(str(e).replace("'f_min'", "'--f-min'").replace("'f_max'", "'--f-max'")
+                         .replace("'points'", "'--points'")) from None
+    positive("--amplitude", a.amplitude)
+    if a.settle is not None:
+        positive("--settle", a.settle)
+    if a.duration is not None:
+        positive("--duration", a.duration)
+    if a.method == "analytic" and not isinstance(damper, fq.Linear):
+        raise InputError(f"The parameter '--damper' must be linear for --method analytic (got {damper.name}); "
+                         "use --method stepped-sine or random for a nonlinear law.")
+    kwargs = {}
+    if a.method == "stepped-sine":
+        kwargs["settle"] = a.settle
+    elif a.method == "random":
+        kwargs.update(settle=a.settle, duration=a.duration, seed=a.seed)
+    res = fq.frf(car, damper, a.method, amplitude=a.amplitude, f_min=a.f_min, f_max=a.f_max, points=a.points,
+                 progress=True, **kwargs)
+    res.label = f"{damper.name} ({a.method}" + ("" if a.method == "analytic" else f", {a.amplitude:g} m") + ")"
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    axes = res.plot(("body_acc", "susp_defl", "tyre_force"))
+    fig = axes[0, 0].figure
+    fig.suptitle(f"Quarter car frequency response per metre of road displacement: {res.label}")
+    fig.tight_layout()
+    csv, png = a.out / "frf.csv", a.out / "frf.png"
+    write_frame(csv, res.to_frame())
+    save_figure(fig, png)
+    plt.close("all")
+    f_pk, g_pk = res.peak("body_acc")
+    f_d, g_d = res.peak("body_disp")
+    print(f"wrote {csv} ({res.freq_hz.size} frequencies) and {png}")
+    print(f"  body acceleration gain peak {g_pk:.4g} (m/s^2)/m at {f_pk:.4g} Hz")
+    print(f"  body displacement gain peak {g_d:.4g} m/m at {f_d:.4g} Hz")
+    if isinstance(damper, fq.Linear):
+        modes = fq.linear_modes(car, damper.c)
+        for _, r in modes.iterrows():
+            print(f"  {r['mode']:<9s} mode: {r['undamped_hz']:.4g} Hz undamped, {r['damped_hz']:.4g} Hz damped, "
+                  f"damping ratio {r['damping_ratio']:.3g}")
+    return 0
