@@ -638,13 +638,15 @@ def stepped_sine(
 
 # -- random road, H1 -----------------------------------------------------------------------------------------------
 def random_road(duration: float, rms: float, f_min: float, f_max: float, *, dt: float | None = None,
-                seed: int = 0, profile: str = "white", speed: float = 20.0):
+                seed: int = 0, profile: str = "white"):
     """A seeded band-limited random road, as a :func:`quartercar.roads.sampled` table.
 
     Random-phase synthesis (``numpy.fft.irfft``) of a one-sided displacement
     PSD that is zero outside ``[f_min, f_max]``: flat (``profile="white"``)
-    or ISO 8608-like (``"iso8608"``: ``G_d(n) ~ n^-2`` in spatial frequency
-    ``n = f / speed``, i.e. ``~ f^-2`` in time), scaled to the given RMS.
+    or ISO 8608-like (``"iso8608"``: ``G_d(n) = G_d(n_0) (n / n_0)^-2`` in
+    spatial frequency ``n``; at a constant speed ``V``, ``f = V n`` and the
+    temporal PSD is ``~ f^-2`` whatever ``V``), scaled to the given RMS
+    (which stands for the road class and speed).
 
     Parameters
     ----------
@@ -659,8 +661,6 @@ def random_road(duration: float, rms: float, f_min: float, f_max: float, *, dt: 
     seed : int
         :func:`numpy.random.default_rng` seed.
     profile : {"white", "iso8608"}
-    speed : float
-        Vehicle speed for ``"iso8608"``, m/s (sets only the shape here; the RMS is given).
 
     Returns
     -------
@@ -670,6 +670,10 @@ def random_road(duration: float, rms: float, f_min: float, f_max: float, *, dt: 
 
     duration = positive("duration", duration)
     rms = positive("rms", rms)
+    f_min = positive("f_min", f_min)
+    f_max = positive("f_max", f_max)
+    if not f_min < f_max:
+        raise InputError(f"The parameter 'f_min' must be smaller than 'f_max' (got {f_min:g} >= {f_max:g}).")
     dt = 1.0 / (20.0 * f_max) if dt is None else positive("dt", dt)
     n = int(round(duration / dt)) + 1
     freq = np.fft.rfftfreq(n, dt)
@@ -677,8 +681,7 @@ def random_road(duration: float, rms: float, f_min: float, f_max: float, *, dt: 
     if profile == "white":
         psd = band.astype(float)
     elif profile == "iso8608":
-        speed = positive("speed", speed)
-        psd = np.where(band, (np.maximum(freq, 1e-12) / speed) ** -2.0, 0.0)
+        psd = np.where(band, np.maximum(freq, 1e-12) ** -2.0, 0.0)
     else:
         raise InputError(f"The parameter 'profile' must be 'white' or 'iso8608' (got {profile!r}).")
     if band.sum() < 2:
@@ -700,7 +703,7 @@ def random_frf(
     f_max: float = 20.0,
     duration: float | None = None,
     seed: int = 0,
-    profile: str = "white",
+    profile: str = "iso8608",
     nperseg: int | None = None,
     window: str = "hann",
     settle: float | None = None,
@@ -723,6 +726,12 @@ def random_frf(
         Road displacement RMS, m.
     f_min, f_max : float
         Band of the returned estimate, Hz.
+    seed, profile
+        Road seed and PSD shape (:func:`random_road`). The default
+        ``"iso8608"`` (displacement PSD ~ f^-2, white road velocity) is the
+        realistic one; a ``"white"`` displacement of the same RMS drives the
+        damper far faster (Eq. 5's polynomial then leaves its fitted range and
+        diverges).
     duration : float, optional
         Analysed record, s (default: 12.5 segments, i.e. 24 averages with 50 % overlap).
     nperseg : int, optional

@@ -34,6 +34,8 @@ def register(sub) -> None:
                    help="settling time before the analysed periods, s (default: from the slowest mode)")
     p.add_argument("--duration", type=float, default=None, help="random: analysed record, s (default: 24 averages)")
     p.add_argument("--seed", type=int, default=0, help="random: road seed (%(default)s)")
+    p.add_argument("--profile", default="iso8608",
+                   help="random: road PSD shape, iso8608 (displacement ~ f^-2) | white (%(default)s)")
     p.add_argument("--out", type=Path, default=Path("frf"), help="output directory (%(default)s)")
     p.set_defaults(func=run)
 
@@ -54,6 +56,8 @@ def run(a: argparse.Namespace) -> int:
         positive("--settle", a.settle)
     if a.duration is not None:
         positive("--duration", a.duration)
+    if a.profile not in ("iso8608", "white"):
+        raise InputError(f"The parameter '--profile' must be iso8608 or white (got {a.profile!r}).")
     if a.method == "analytic" and not isinstance(damper, fq.Linear):
         raise InputError(f"The parameter '--damper' must be linear for --method analytic (got {damper.name}); "
                          "use --method stepped-sine or random for a nonlinear law.")
@@ -61,7 +65,7 @@ def run(a: argparse.Namespace) -> int:
     if a.method == "stepped-sine":
         kwargs["settle"] = a.settle
     elif a.method == "random":
-        kwargs.update(settle=a.settle, duration=a.duration, seed=a.seed)
+        kwargs.update(settle=a.settle, duration=a.duration, seed=a.seed, profile=a.profile)
     res = fq.frf(car, damper, a.method, amplitude=a.amplitude, f_min=a.f_min, f_max=a.f_max, points=a.points,
                  progress=True, **kwargs)
     res.label = f"{damper.name} ({a.method}" + ("" if a.method == "analytic" else f", {a.amplitude:g} m") + ")"
