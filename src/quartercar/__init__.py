@@ -13,6 +13,7 @@ frequency-domain metrics.
 """
 
 from . import dampers, metrics, roads
+from . import frequency
 from .errors import InputError, SimulationError
 from .simulate import RESULT_NAMES, SimulationResult, SolverOptions, simulate
 from .vehicle import QuarterCar
@@ -24,6 +25,7 @@ __all__ = [
     "dampers",
     "roads",
     "metrics",
+    "frequency",
     "simulate",
     "SimulationResult",
     "SolverOptions",

@@ -805,13 +805,18 @@ class Fig10:
     amplitude: float
 
     def to_frame(self):
-        """Long table: ``source, model, freq_hz, body_acc, susp_defl`` (spectra: amplitudes; FRFs: gains)."""
+        """Long table: ``source, model, freq_hz, body_acc, susp_defl``.
+
+        Spectra (up to 50 Hz): amplitudes, m/s^2 and m; FRFs: gains, (m/s^2)/m and m/m.
+        """
         import pandas as pd
 
         parts = []
         for name, s in self.spectra.items():
-            parts.append(pd.DataFrame({"source": "bump spectrum", "model": name, "freq_hz": s.freq_hz,
-                                       "body_acc": s.amplitude["body_acc"], "susp_defl": s.amplitude["susp_defl"]}))
+            keep = s.freq_hz <= 50.0
+            parts.append(pd.DataFrame({"source": "bump spectrum", "model": name, "freq_hz": s.freq_hz[keep],
+                                       "body_acc": s.amplitude["body_acc"][keep],
+                                       "susp_defl": s.amplitude["susp_defl"][keep]}))
         for name, r in self.frfs.items():
             parts.append(pd.DataFrame({"source": f"{r.method} a={self.amplitude:g} m" if r.amplitude else r.method,
                                        "model": name, "freq_hz": r.freq_hz, "body_acc": r.gain("body_acc"),
@@ -876,6 +881,9 @@ def paper_fig10(scenario=None, out_path: str | Path | None = None, *, amplitude:
         fig, axes = plt.subplots(2, 2, figsize=(12, 7.5), sharex="col")
         for n, s in spectra.items():
             s.plot(("body_acc", "susp_defl"), axes=axes[:, 0], f_range=(0.2, 30.0), label=n)
+        for ax, q in zip(axes[:, 0], ("body_acc", "susp_defl")):  # the notches between bump fringes go to ~0
+            top = max(float(np.max(s.amplitude[q][(s.freq_hz >= 0.2) & (s.freq_hz <= 30.0)])) for s in spectra.values())
+            ax.set_ylim(top * 1e-4, top * 2.0)
         for n, r in frfs.items():
             style = dict(ls="--", color="k", lw=1) if n.endswith("(analytic)") else {}
             r.plot(("body_acc", "susp_defl"), axes=axes[:, 1:].T, phase=False, label=n, **style)
