@@ -68,7 +68,8 @@ def run(a: argparse.Namespace) -> int:
         kwargs.update(settle=a.settle, duration=a.duration, seed=a.seed, profile=a.profile)
     res = fq.frf(car, damper, a.method, amplitude=a.amplitude, f_min=a.f_min, f_max=a.f_max, points=a.points,
                  progress=True, **kwargs)
-    res.label = f"{damper.name} ({a.method}" + ("" if a.method == "analytic" else f", {a.amplitude:g} m") + ")"
+    level = {"analytic": "", "stepped-sine": f", amplitude {a.amplitude:g} m", "random": f", RMS {a.amplitude:g} m"}
+    res.label = f"{damper.name} ({a.method}{level[a.method]})"
 
     import matplotlib
 
