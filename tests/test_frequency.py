@@ -249,6 +249,32 @@ def test_stepped_sine_nonlinear_against_homogeneity_and_harmonic_balance():
     assert np.nanmax(c.extra["body_acc_thd"]) > np.nanmax(b.extra["body_acc_thd"])
 
 
+def test_equivalent_linear_frf_against_stepped_sine():
+    """First harmonic balance with c_eq(V) approximates the describing function of a smooth law."""
+    f = fq.frequency_grid(0.5, 20.0, 12)
+    lin = fq.frf_equivalent_linear(CAR, qc.dampers.Linear(C_S), f, 0.01)
+    assert np.allclose(lin.response["body_acc"], fq.frf_linear(CAR, C_S, f).response["body_acc"], rtol=1e-9)
+    poly = qc.dampers.Polynomial.paper()
+    for a, tol in ((0.002, 0.002), (0.01, 0.01)):
+        hb = fq.frf_equivalent_linear(CAR, poly, f, a)
+        ss = fq.stepped_sine(CAR, poly, f, a)
+        for q in ("body_acc", "susp_defl"):
+            assert np.max(np.abs(hb.response[q] / ss.response[q] - 1)) < tol, (a, q)
+        # the damper velocity amplitude it assumed is the one the simulation shows, to first order
+        assert np.allclose(hb.extra["c_eq"], fq.equivalent_damping(poly, hb.extra["damper_vel_amplitude"]),
+                           rtol=1e-4)
+
+
+def test_stepped_sine_failure_names_frequencies_or_gives_nan():
+    """Eq. 5 injects energy at high damper speed (-77.14 v^4): at 3 cm it diverges near wheel hop."""
+    f = np.array([1.0, 10.3, 11.3])
+    with pytest.raises(qc.SimulationError, match="Hz"):
+        fq.stepped_sine(CAR, qc.dampers.Polynomial.paper(), f, 0.03)
+    r = fq.stepped_sine(CAR, qc.dampers.Polynomial.paper(), f, 0.03, on_error="nan")
+    assert list(r.extra["failed"]) == [False, True, True]
+    assert np.isfinite(r.gain("body_acc")[0]) and np.isnan(r.gain("body_acc")[1:]).all()
+
+
 # -- random road, H1 -----------------------------------------------------------------------------------------------
 def test_random_road_rms_band_and_seed():
     r1 = fq.random_road(60.0, 0.01, 1.0, 10.0, seed=3)

@@ -49,7 +49,7 @@ LABELS = {
     "tyre_force": "Tyre force",
 }
 #: the FRF methods of :func:`frf` and ``quartercar frf``
-METHODS = ("analytic", "stepped-sine", "random")
+METHODS = ("analytic", "stepped-sine", "random", "equivalent-linear")
 #: fewest frequencies of a grid
 MIN_POINTS = 3
 
@@ -360,14 +360,72 @@ def frf_linear(car: QuarterCar, c_s, freq_hz) -> FrequencyResponse:
     """
     c_s = _linear_c(c_s)
     f = _freqs(freq_hz)
-    a, b, c, d0, d1 = _output_matrices(car, c_s)
-    s = 2j * np.pi * f
-    lhs = s[:, None, None] * np.eye(4) - a  # (n, 4, 4)
-    rhs = b[:, 0][None, :] + s[:, None] * b[:, 1][None, :]  # (n, 4)
-    x = np.linalg.solve(lhs, rhs[..., None])[..., 0]
-    y = x @ c.T + d0[None, :] + s[:, None] * d1[None, :]
+    y = _frf_many(car, np.full(f.shape, c_s), f)
     return FrequencyResponse(f, {q: y[:, i] for i, q in enumerate(OUTPUTS)}, "analytic", None,
                              f"linear c_s={c_s:g} N s/m")
+
+
+def frf_equivalent_linear(car: QuarterCar, damper: MemorylessDamper, freq_hz, amplitude: float = 0.01, *,
+                          tol: float = 1e-9, max_iter: int = 500) -> FrequencyResponse:
+    """First-harmonic-balance FRF of a memoryless law: the linear FRF with ``c_eq`` at its own amplitude.
+
+    At each frequency, solve the fixed point ``c = c_eq(V)`` with
+    ``V = 2 pi f a |H_defl(f; c)|`` the damper velocity amplitude of the
+    linear car with damping ``c`` under a road sine of amplitude ``a``
+    (:func:`equivalent_damping`, :func:`frf_linear`), by damped iteration
+    from ``c_eq`` at 0.1 m/s on a table of ``c_eq`` (300 log-spaced
+    amplitudes, 1e-4 to 5 m/s, linear in ``log V``). A quick approximation
+    of :func:`stepped_sine` that ignores the harmonics and the mean (jacking)
+    a nonlinear law makes. Measured against :func:`stepped_sine` (Table 1
+    car, 0.5-20 Hz): Eq. 5's polynomial within 0.1 % (2 mm road amplitude)
+    and 0.8 % (1 cm); Eq. 1-2 continuous form within 1 % and 4 %; the
+    proportional form, whose force jumps at 0.2 m/s, 13-37 % (2 mm) and
+    5 % (1 cm) -- do not use it there.
+
+    Returns
+    -------
+    FrequencyResponse
+        ``method="equivalent-linear"``, with ``extra["c_eq"]`` (N s/m) and
+        ``extra["damper_vel_amplitude"]`` (m/s).
+    """
+    if not isinstance(damper, MemorylessDamper):
+        raise InputError("The parameter 'damper' must be a memoryless law f(v) for the equivalent-linear FRF.")
+    f = _freqs(freq_hz)
+    amplitude = positive("amplitude", amplitude)
+    w = 2 * np.pi * f
+    v_tab = np.geomspace(1e-4, 5.0, 300)
+    c_tab = equivalent_damping(damper, v_tab)
+
+    def c_eq(v):
+        return np.interp(np.log(np.clip(v, v_tab[0], v_tab[-1])), np.log(v_tab), c_tab)
+
+    c = np.full(f.size, float(equivalent_damping(damper, 0.1)))
+    for _ in range(max_iter):
+        v = w * amplitude * np.abs(_frf_many(car, c, f)[:, OUTPUTS.index("susp_defl")])
+        c_new = c_eq(v)
+        if np.max(np.abs(c_new - c) / np.maximum(c_new, 1e-9)) < tol:
+            c = c_new
+            break
+        c = 0.5 * (c + c_new)
+    else:
+        raise RuntimeError("frf_equivalent_linear: the fixed point c = c_eq(V) did not converge")
+    y = _frf_many(car, c, f)
+    return FrequencyResponse(f, {q: y[:, i] for i, q in enumerate(OUTPUTS)}, "equivalent-linear", amplitude,
+                             getattr(damper, "name", ""), {"c_eq": c, "damper_vel_amplitude": v})
+
+
+def _frf_many(car: QuarterCar, c_s: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Linear FRF (n, len(OUTPUTS)) with its own damping ``c_s[i]`` at each frequency ``f[i]``."""
+    a0, b, c0, d0, d1 = _output_matrices(car, 0.0)
+    a1 = _output_matrices(car, 1.0)[0] - a0  # A and C are affine in c_s
+    c1 = _output_matrices(car, 1.0)[2] - c0
+    s = 2j * np.pi * f
+    cs = np.broadcast_to(np.asarray(c_s, dtype=float), f.shape)
+    a = a0[None] + cs[:, None, None] * a1[None]
+    cm = c0[None] + cs[:, None, None] * c1[None]
+    rhs = b[:, 0][None, :] + s[:, None] * b[:, 1][None, :]
+    x = np.linalg.solve(s[:, None, None] * np.eye(4) - a, rhs[..., None])  # (n, 4, 1)
+    return (cm @ x)[..., 0] + d0[None, :] + s[:, None] * d1[None, :]
 
 
 def linear_statespace(car: QuarterCar, c_s, input: str = "road_displacement"):
@@ -561,6 +619,7 @@ def stepped_sine(
     min_settle_periods: int = 10,
     solver=None,
     progress: bool = False,
+    on_error: str = "raise",
 ) -> FrequencyResponse:
     """Describing-function FRF: drive the road with a sine at each frequency, keep the fundamental.
 
@@ -598,9 +657,16 @@ def stepped_sine(
     solver : SolverOptions, optional
     progress : bool
         A tqdm progress bar (stderr) over chunks of frequencies.
+    on_error : {"raise", "nan"}
+        A run that fails (e.g. Eq. 5's polynomial, whose ``-77.14 v^4`` term
+        injects energy above a few m/s, at large amplitude near wheel hop)
+        raises :class:`~quartercar.errors.SimulationError` naming the
+        frequencies, or gives NaN there (``extra["failed"]`` is True).
     """
     from . import roads
     from .batch import simulate_batch
+    from .errors import SimulationError
+    from .kernels import integrator as _ki
 
     f = _freqs(freq_hz)
     amplitude = positive("amplitude", amplitude)
@@ -615,24 +681,35 @@ def stepped_sine(
     dt_out = period / samples_per_period
     m = measure_periods * samples_per_period
     road_list = [roads.sine(amplitude, fi) for fi in f]
+    if on_error not in ("raise", "nan"):
+        raise InputError(f"The parameter 'on_error' must be 'raise' or 'nan' (got {on_error!r}).")
     res = simulate_batch(car, damper, road_list, t_end, dt_out=dt_out, solver=solver, store=True,
                          store_from=n_settle * period, progress=progress,
-                         chunk_size=max(1, math.ceil(f.size / 20)) if progress else 4096)
+                         chunk_size=max(1, math.ceil(f.size / 20)) if progress else 4096, on_error="nan")
     from .simulate import RESULT_NAMES
 
+    failed = res.info[:, _ki.INFO_STATUS] != _ki.STATUS_OK
+    if failed.any() and on_error == "raise":
+        bad = ", ".join(f"{x:.4g}" for x in f[failed][:8]) + (" ..." if failed.sum() > 8 else "")
+        raise SimulationError(f"The stepped-sine run failed at {failed.sum()} of {f.size} frequencies "
+                              f"({bad} Hz) with road amplitude {amplitude:g} m: the state became non-finite "
+                              "(a damper law used outside its range can inject energy); lower the amplitude.")
     hist = res.histories[:, :, :m]  # whole periods only (the last grid point repeats the first phase)
-    if hist.shape[2] < m or np.isnan(hist).any():
+    hist[failed] = np.nan
+    if hist.shape[2] < m or np.isnan(hist[~failed]).any():
         raise RuntimeError("stepped_sine: the stored steady-state window is shorter than expected")  # a bug
     spec = np.fft.rfft(hist, axis=2)
     road = spec[:, RESULT_NAMES.index("road"), measure_periods]
     response, extra = {}, {}
-    for q in OUTPUTS:
-        sq = spec[:, RESULT_NAMES.index(q)]
-        fund = sq[:, measure_periods]
-        response[q] = fund / road
-        harm = sq[:, 2 * measure_periods::measure_periods]
-        with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):  # NaN rows of failed runs
+        for q in OUTPUTS:
+            sq = spec[:, RESULT_NAMES.index(q)]
+            fund = sq[:, measure_periods]
+            response[q] = fund / road
+            harm = sq[:, 2 * measure_periods::measure_periods]
             extra[f"{q}_thd"] = np.sqrt(np.sum(np.abs(harm) ** 2, axis=1)) / np.abs(fund)
+    if failed.any():
+        extra["failed"] = failed
     return FrequencyResponse(f, response, "stepped-sine", amplitude, getattr(damper, "name", ""), extra)
 
 
@@ -782,7 +859,9 @@ def frf(car: QuarterCar, damper: Damper, method: str = "analytic", *, amplitude:
     ``"analytic"`` (:func:`frf_linear`, linear laws only), ``"stepped-sine"``
     (:func:`stepped_sine`, road sine amplitude ``amplitude`` m) or
     ``"random"`` (:func:`random_frf`, road RMS ``amplitude`` m; its
-    frequencies are the Welch bins in the band, ``points`` is only checked).
+    frequencies are the Welch bins in the band, ``points`` is only checked)
+    or ``"equivalent-linear"`` (:func:`frf_equivalent_linear`, memoryless laws,
+    road sine amplitude ``amplitude`` m).
     """
     if method not in METHODS:
         raise InputError(f"The parameter 'method' must be one of {', '.join(METHODS)} (got {method!r}).")
@@ -792,6 +871,8 @@ def frf(car: QuarterCar, damper: Damper, method: str = "analytic", *, amplitude:
         return frf_linear(car, _linear_c(damper), grid)
     if method == "stepped-sine":
         return stepped_sine(car, damper, grid, amplitude, progress=progress, **kwargs)
+    if method == "equivalent-linear":
+        return frf_equivalent_linear(car, damper, grid, amplitude)
     return random_frf(car, damper, rms=amplitude, f_min=f_min, f_max=f_max, **kwargs)
 
 
@@ -851,9 +932,6 @@ def paper_fig10(scenario=None, out_path: str | Path | None = None, *, amplitude:
     models : sequence of str, optional
         Subset of the scenario's damper names.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     from . import scenario as _sc
@@ -866,8 +944,8 @@ def paper_fig10(scenario=None, out_path: str | Path | None = None, *, amplitude:
     names = list(scenario.dampers) if models is None else list(models)
     for n in names:
         if n not in scenario.dampers:
-            raise InputError(f"The parameter 'models' must name dampers of the scenario ({', '.join(scenario.dampers)}); "
-                             f"got {n!r}.")
+            raise InputError(f"The parameter 'models' must name dampers of the scenario "
+                             f"({', '.join(scenario.dampers)}); got {n!r}.")
     grid = frequency_grid(f_min, f_max, points)
     amplitude = positive("amplitude", amplitude)
     spectra, frfs = {}, {}
@@ -882,7 +960,8 @@ def paper_fig10(scenario=None, out_path: str | Path | None = None, *, amplitude:
         for n, s in spectra.items():
             s.plot(("body_acc", "susp_defl"), axes=axes[:, 0], f_range=(0.2, 30.0), label=n)
         for ax, q in zip(axes[:, 0], ("body_acc", "susp_defl")):  # the notches between bump fringes go to ~0
-            top = max(float(np.max(s.amplitude[q][(s.freq_hz >= 0.2) & (s.freq_hz <= 30.0)])) for s in spectra.values())
+            top = max(float(np.max(s.amplitude[q][(s.freq_hz >= 0.2) & (s.freq_hz <= 30.0)]))
+                      for s in spectra.values())
             ax.set_ylim(top * 1e-4, top * 2.0)
         for n, r in frfs.items():
             style = dict(ls="--", color="k", lw=1) if n.endswith("(analytic)") else {}
@@ -902,6 +981,6 @@ def paper_fig10(scenario=None, out_path: str | Path | None = None, *, amplitude:
 
 __all__ = [
     "OUTPUTS", "GAIN_UNITS", "METHODS", "FrequencyResponse", "Spectrum", "Fig10", "linear_modes", "undamped_modes",
-    "equivalent_damping", "frequency_grid", "frf_linear", "linear_statespace", "to_control", "amplitude_spectrum",
-    "settle_time", "stepped_sine", "random_road", "random_frf", "frf", "paper_fig10",
+    "equivalent_damping", "frequency_grid", "frf_linear", "frf_equivalent_linear", "linear_statespace", "to_control",
+    "amplitude_spectrum", "settle_time", "stepped_sine", "random_road", "random_frf", "frf", "paper_fig10",
 ]

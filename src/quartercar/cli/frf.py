@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from .. import frequency as fq
+from ..dampers import MemorylessDamper
 from ..errors import InputError, positive
 from ..io import save_figure, write_frame
 from . import common
@@ -19,7 +20,8 @@ def register(sub) -> None:
                     "solves the linear state space (linear damper only); 'stepped-sine' drives the road with a "
                     "sine of --amplitude at each frequency and keeps the fundamental (describing function, "
                     "any law); 'random' is an H1 (Welch) estimate from a band-limited random road of RMS "
-                    "--amplitude. Writes DIR/frf.csv and DIR/frf.png.")
+                    "--amplitude; 'equivalent-linear' is the first-harmonic-balance approximation "
+                    "(memoryless laws). Writes DIR/frf.csv and DIR/frf.png.")
     common.add_car_options(p)
     common.add_damper_options(p)
     p.add_argument("--method", default="analytic", help=f"one of {', '.join(fq.METHODS)} (%(default)s)")
@@ -61,6 +63,8 @@ def run(a: argparse.Namespace) -> int:
     if a.method == "analytic" and not isinstance(damper, fq.Linear):
         raise InputError(f"The parameter '--damper' must be linear for --method analytic (got {damper.name}); "
                          "use --method stepped-sine or random for a nonlinear law.")
+    if a.method == "equivalent-linear" and not isinstance(damper, MemorylessDamper):
+        raise InputError("The parameter '--damper' must be a memoryless law f(v) for --method equivalent-linear.")
     kwargs = {}
     if a.method == "stepped-sine":
         kwargs["settle"] = a.settle
@@ -68,7 +72,8 @@ def run(a: argparse.Namespace) -> int:
         kwargs.update(settle=a.settle, duration=a.duration, seed=a.seed, profile=a.profile)
     res = fq.frf(car, damper, a.method, amplitude=a.amplitude, f_min=a.f_min, f_max=a.f_max, points=a.points,
                  progress=True, **kwargs)
-    level = {"analytic": "", "stepped-sine": f", amplitude {a.amplitude:g} m", "random": f", RMS {a.amplitude:g} m"}
+    level = {"analytic": "", "stepped-sine": f", amplitude {a.amplitude:g} m", "random": f", RMS {a.amplitude:g} m",
+             "equivalent-linear": f", amplitude {a.amplitude:g} m"}
     res.label = f"{damper.name} ({a.method}{level[a.method]})"
 
     import matplotlib
