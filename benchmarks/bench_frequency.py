@@ -61,10 +61,13 @@ def main() -> None:
             times.append(time.perf_counter() - t0)
         t_batch = float(np.median(times))
         t0 = time.perf_counter()
+        fq.stepped_sine(car, law, f, a.amplitude, progress=True)  # as the CLI: 20 chunks for the bar
+        t_prog = time.perf_counter() - t0
+        t0 = time.perf_counter()
         base = loop_baseline(car, law, f, a.amplitude)
         t_loop = time.perf_counter() - t0
         agree = np.max(np.abs(base - res.response["body_acc"]) / np.abs(base))
-        line = (f"  {name:<10s} batch {t_batch:6.2f} s   loop of simulate() {t_loop:6.2f} s   "
+        line = (f"  {name:<10s} batch {t_batch:6.2f} s (with progress chunks {t_prog:5.2f} s)   loop of simulate() {t_loop:6.2f} s   "
                 f"ratio {t_loop / t_batch:5.2f}x   batch vs loop max rel diff {agree:.1e}   "
                 f"settle {fq.settle_time(car, law):.1f} s   {'OK' if t_batch < 5.0 else 'OVER'} (< 5 s)")
         if name == "linear":
