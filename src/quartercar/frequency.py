@@ -9,8 +9,10 @@
   :func:`to_control` (python-control, optional).
 * Nonlinear laws: :func:`amplitude_spectrum` of any simulated response,
   :func:`stepped_sine` (describing-function FRF at a road amplitude, all
-  frequencies in one :func:`~quartercar.batch.simulate_batch` call) and
-  :func:`random_frf` (H1 estimate from a broadband random road, Welch).
+  frequencies in one :func:`~quartercar.batch.simulate_batch` call),
+  :func:`random_frf` (H1 estimate from a broadband random road, Welch) and
+  :func:`frf_equivalent_linear` (first harmonic balance with ``c_eq``, a
+  quick approximation for smooth memoryless laws).
 * :func:`paper_fig10`: the paper's Fig. 10 for a scenario.
 
 Every FRF is a :class:`FrequencyResponse`: complex gains of the outputs
