@@ -12,7 +12,7 @@ frequency-domain metrics.
 10.56
 """
 
-from . import batch, dampers, metrics, roads
+from . import batch, dampers, frequency, metrics, roads
 from .batch import simulate_batch
 from .calibrate import calibrate
 from .errors import InputError, SimulationError
@@ -26,6 +26,7 @@ __all__ = [
     "dampers",
     "roads",
     "metrics",
+    "frequency",
     "simulate",
     "simulate_batch",
     "calibrate",
