@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -104,7 +104,7 @@ def calibrate(
     relative: bool = True,
     window: tuple[float, float] | None = None,
     simulate_kwargs: Mapping | None = None,
-    starts: int = 1,
+    starts: int | Sequence = 1,
     seed: int = 0,
     **least_squares_kwargs,
 ) -> CalibrationResult:
@@ -131,10 +131,14 @@ def calibrate(
         Metric window, s.
     simulate_kwargs : mapping, optional
         Extra arguments for :func:`simulate` when ``model`` returns a tuple.
-    starts : int
-        Number of starting points: the initial guess plus ``starts - 1``
-        Latin-hypercube points inside the bounds (``scipy.stats.qmc``); the
-        best solution is returned. Useful when the residual is not convex.
+    starts : int or sequence
+        An int: number of starting points, the initial guess plus
+        ``starts - 1`` Latin-hypercube points inside the bounds
+        (``scipy.stats.qmc``). A sequence: explicit extra starting points
+        (each a value per parameter, or a number for a single parameter),
+        tried after the initial guess. The best solution is returned. Useful
+        when the residual is not convex or not smooth (a metric that is a
+        maximum over time can jump when another instant becomes the peak).
     seed : int
         Seed of the Latin hypercube.
     **least_squares_kwargs
@@ -178,7 +182,15 @@ def calibrate(
     lo = np.array([p.lower for p in params])
     hi = np.array([p.upper for p in params])
     x0s = [np.array([p.initial for p in params])]
-    if starts > 1:
+    if not isinstance(starts, (int, np.integer)):
+        extra = [np.atleast_1d(np.asarray(x, dtype=float)) for x in starts]
+        for i, x in enumerate(extra):
+            if x.shape != (len(params),) or not np.all(np.isfinite(x)):
+                raise InputError(f"The parameter 'starts[{i}]' must hold {len(params)} finite value(s).")
+            if np.any(x < lo) or np.any(x > hi):
+                raise InputError(f"The parameter 'starts[{i}]' lies outside the bounds.")
+        x0s += extra
+    elif starts > 1:
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise InputError("Several starting points need finite bounds on every parameter.")
         from scipy.stats import qmc
