@@ -65,7 +65,7 @@ def test_identification_recovers_a_known_c_c2(form, true_c):
     sc = scenario.load(scenario.builtin("paper"))
     m = simulate(sc.car, paper.with_c_c2(paper.piecewise_template(sc), true_c, form), sc.road).metrics()
     targets = {k: m[k] for k in paper.IDENTIFY_TARGETS}
-    r = paper.identify_c_c2(sc, targets, starts=3).results[form]
+    r = paper.identify_c_c2(sc, targets).results[form]
     assert r.parameters["c_c2"] == pytest.approx(true_c, abs=0.5)
     assert r.rms_residual < 1e-4
 

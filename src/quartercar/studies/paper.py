@@ -143,25 +143,28 @@ def with_c_c2(template: _dampers.Piecewise, c_c2: float, form: str) -> _dampers.
                               template.compression_breakpoints, form=form)
 
 
-def identify_c_c2(sc: Scenario, targets: dict, *, source: str = "table3", starts: int = 4) -> Identification:
+def identify_c_c2(sc: Scenario, targets: dict, *, source: str = "table3",
+                  starts: tuple[float, ...] = (0.5,)) -> Identification:
     """Identify ``c_c2`` (N s/m, compression for ``v < -0.2 m/s``) from piecewise peak targets.
 
     For each form of :class:`~quartercar.dampers.Piecewise` (``"proportional"``:
     Eq. 1-2 literally, ``f = c v`` per band; ``"continuous"``: bilinear), a
     least-squares fit of the relative residuals of ``targets`` with
-    :func:`quartercar.calibrate.calibrate`, ``starts`` starting points in
-    ``[0, 2 c_c1]`` (the peak body acceleration of the proportional form jumps
-    with ``c_c2`` where the force jump at -0.2 m/s starts to decide the peak,
-    so one gradient start is not enough).
+    :func:`quartercar.calibrate.calibrate` in ``[0, 2 c_c1]``, started from
+    ``c_c1`` and from ``starts`` (fractions of ``c_c1``): the peak body
+    acceleration of the proportional form jumps with ``c_c2`` (below about
+    520 N s/m another instant becomes the peak), so one gradient start may
+    stall.
     """
     tpl = piecewise_template(sc)
-    upper = 2.0 * float(tpl.compression[0]) if tpl.compression[0] > 0 else 5000.0
+    c_c1 = float(tpl.compression[0]) if tpl.compression[0] > 0 else 1665.0
+    upper = 2.0 * c_c1
     sim_kw = dict(t_end=sc.t_end, dt_out=sc.dt_out, initial=sc.initial, gravity=sc.gravity, solver=sc.solver)
     out = {}
     for form in FORMS:
         out[form] = calibrate(lambda c_c2, form=form: (sc.car, with_c_c2(tpl, c_c2, form), sc.road),
-                              {"c_c2": (float(tpl.compression[0]), 0.0, upper)}, targets,
-                              simulate_kwargs=sim_kw, starts=starts, xtol=1e-6)
+                              {"c_c2": (c_c1, 0.0, upper)}, targets, simulate_kwargs=sim_kw,
+                              starts=[f * c_c1 for f in starts], xtol=1e-6)
     return Identification(source, dict(targets), out)
 
 
@@ -318,9 +321,13 @@ def run_study(sc: Scenario, *, published: dict | None = None, identify: bool = T
              "identify c_c2 (Table 2)", "RMS window", "tables"]
     bar = tqdm(total=len(steps), desc="paper study", unit="step", disable=not progress, leave=False)
 
-    def tick(name):
-        bar.set_postfix_str(name)
+    upcoming = iter(steps[1:] + [""])
+    bar.set_postfix_str(steps[0])
+
+    def tick(_done):
+        """Step ``_done`` finished: advance the bar and name the next step."""
         bar.update(1)
+        bar.set_postfix_str(next(upcoming))
 
     notes = []
     results = {name: _run(sc, d, label=name) for name, d in sc.dampers.items()}
@@ -339,12 +346,17 @@ def run_study(sc: Scenario, *, published: dict | None = None, identify: bool = T
         checks["piecewise_swapped_strokes"] = _run(sc, swapped).metrics()
     tick(steps[2])
     ident = ident2 = None
-    if identify:
+    has_pw = isinstance(sc.dampers.get("piecewise"), _dampers.Piecewise) and \
+        sc.dampers["piecewise"].compression.size == 2
+    if identify and not has_pw:
+        notes.append("c_c2 was not identified: the scenario has no [dampers.piecewise] law with two compression "
+                     "bands.")
+    if identify and has_pw:
         t3 = {k: float(published["table3"]["piecewise"][k]) for k in IDENTIFY_TARGETS}
-        ident = identify_c_c2(sc, t3, source="table3", starts=3)
+        ident = identify_c_c2(sc, t3, source="table3")
         tick(steps[3])
         t2 = {k: float(published["table2"]["piecewise"][k]["simulink"]) for k in IDENTIFY_TARGETS}
-        ident2 = identify_c_c2(sc, t2, source="table2", starts=2)
+        ident2 = identify_c_c2(sc, t2, source="table2", starts=())
         tick(steps[4])
     else:
         tick(steps[3])
@@ -412,7 +424,7 @@ def figure1(study: PaperStudy):
                     label=f"piecewise, continuous form (c_c2 = {alt[0]:.0f} N s/m)")
         ax.axhline(0, color="k", lw=0.5)
         ax.axvline(0, color="k", lw=0.5)
-        ax.set_xlabel("Damper velocity $\\dot x_s - \\dot x_u$ [m/s] (positive = rebound)")
+        ax.set_xlabel("Damper velocity v = x_s' - x_u' [m/s] (positive = rebound)")
         ax.set_ylabel("Damper force [N]")
         ax.grid(True, alpha=0.3)
     axes[0].set_xlim(-0.6, 0.6)
@@ -421,7 +433,7 @@ def figure1(study: PaperStudy):
     axes[1].set_title("(b) over the velocity range reached on the road")
     axes[0].legend(fontsize=8)
     fig.suptitle("Fig. 1: damper force-velocity laws")
-    fig.tight_layout()
+    fig.subplots_adjust(wspace=0.25, top=0.86)  # fixed margins: tight_layout would cost a full draw
     return fig
 
 
@@ -442,7 +454,7 @@ def figure3(study: PaperStudy):
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     ax.plot(t, xr, label=f"scenario road ({study.scenario.road.name}; Eq. 11)")
     ax.plot(t, xa, "--", label="Adams STEP road (paper's Adams model)")
-    ax.set_ylabel("Road displacement $x_r$ [m]")
+    ax.set_ylabel("Road displacement x_r [m]")
     ax.set_title("Fig. 3: road profile")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
@@ -450,7 +462,7 @@ def figure3(study: PaperStudy):
     ax2.set_ylabel("STEP - Eq. 11 [mm]")
     ax2.set_xlabel("Time [s]")
     ax2.grid(True, alpha=0.3)
-    fig.tight_layout()
+    fig.subplots_adjust(hspace=0.1)
     return fig
 
 
@@ -479,7 +491,7 @@ def figure7(study: PaperStudy):
         axes[-1, j].set_xlabel("Time [s]")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle("Fig. 7: responses of the linear and piecewise dampers")
-    fig.tight_layout()
+    fig.subplots_adjust(hspace=0.12, wspace=0.28, top=0.93)
     return fig
 
 
@@ -498,7 +510,7 @@ def figure9(study: PaperStudy):
     axes[0].set_title("Fig. 9: all damper models, scenario road")
     axes[-1].set_xlabel("Time [s]")
     axes[-1].set_xlim(0, study.scenario.t_end)
-    fig.tight_layout()
+    fig.subplots_adjust(hspace=0.12)
     return fig
 
 
@@ -519,7 +531,7 @@ def figure8(study: PaperStudy):
     axes[0].set_title("Fig. 8: linear, piecewise and hysteresis dampers, Adams STEP road")
     axes[-1].set_xlabel("Time [s]")
     axes[-1].set_xlim(0, min(study.scenario.t_end, 6.0))
-    fig.tight_layout()
+    fig.subplots_adjust(hspace=0.12)
     return fig
 
 
@@ -625,9 +637,10 @@ def summary_text(study: PaperStudy) -> str:
         lines.append("")
     nf = study.natural_frequencies
     for r in nf.itertuples():
+        damped = (f"damped (linear damper) {r.damped_hz:.3f} Hz, zeta = {r.damping_ratio:.3f}"
+                  if math.isfinite(r.damped_hz) else "no linear damper for the damped modes")
         lines.append(f"{r.mode:<9s} {r.equation} as printed {r.eq_as_printed_hz:6.3f} Hz (published "
-                     f"{_fmt(r.published_hz)}), exact undamped {r.undamped_hz:6.3f} Hz, damped {_fmt(r.damped_hz)} Hz, "
-                     f"zeta = {_fmt(r.damping_ratio, 3)}")
+                     f"{_fmt(r.published_hz)}), exact undamped {r.undamped_hz:6.3f} Hz, {damped}")
     for n in study.notes:
         lines.append("note: " + n)
     return "\n".join(lines)
