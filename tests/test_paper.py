@@ -163,3 +163,18 @@ def test_cli_unreadable_scenario(tmp_path, capsys):
     bad.write_text("[car\n")
     assert main(["paper", "--out", str(out), "--scenario", str(bad)]) == 2
     assert not out.exists()
+
+
+def test_figure_hooks_fig10_drawn_when_frequency_provides_it(study, tmp_path, monkeypatch):
+    from quartercar import frequency
+
+    path = tmp_path / "fig10.png"
+    if not hasattr(frequency, "paper_fig10"):
+        assert paper.FIGURE_HOOKS["fig10_frequency_response.png"](study, path) is None
+    calls = []
+    monkeypatch.setattr(frequency, "paper_fig10", lambda sc, out: (calls.append(sc), out.write_bytes(b"png")),
+                        raising=False)
+    assert paper.FIGURE_HOOKS["fig10_frequency_response.png"](study, path) == path
+    assert calls == [study.scenario] and path.read_bytes() == b"png"
+    md = paper.report_markdown(study, {"fig10_frequency_response.png": path, "fig8_adams_with_hysteresis.png": None})
+    assert "![fig10_frequency_response.png](fig10.png)" in md and "Fig. 8 needs a hysteresis damper" in md

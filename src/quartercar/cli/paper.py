@@ -21,6 +21,9 @@ def register(sub) -> None:
                    help="a scenario TOML file (default: the shipped paper scenario; copy it to make your own)")
     p.add_argument("--no-identify", action="store_true",
                    help="skip re-identifying c_c2 (use the scenario's value only)")
+    p.add_argument("--fig10", action="store_true",
+                   help="also draw Fig. 10 (frequency domain) when quartercar.frequency provides it; its "
+                        "stepped-sine runs take several seconds")
     p.set_defaults(func=run)
 
 
@@ -48,7 +51,7 @@ def run(a: argparse.Namespace) -> int:
     path = a.scenario if a.scenario is not None else _scenario.builtin("paper")
     sc = _scenario.load(path)
     study = paper.run_study(sc, identify=not a.no_identify, progress=True)
-    paths = paper.write_outputs(study, a.out, progress=True)
+    paths = paper.write_outputs(study, a.out, slow_figures=a.fig10, progress=True)
     print(paper.summary_text(study))
     print(f"\nwrote {len(paths)} files to {a.out}/: " + ", ".join(p.name for p in paths), file=sys.stdout)
     return 0

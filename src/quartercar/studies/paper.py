@@ -535,49 +535,56 @@ def figure8(study: PaperStudy):
     return fig
 
 
-def figure10(study: PaperStudy):
-    """Fig. 10 (hook): body acceleration and suspension deflection FRFs.
+def figure10(study: PaperStudy, path: Path) -> Path | None:
+    """Fig. 10 (hook): body acceleration and suspension deflection in the frequency domain.
 
-    Drawn once :mod:`quartercar.frequency` has a function ``frf(car, damper,
-    frequencies)`` returning a mapping with ``"body_acc"`` and ``"susp_defl"``
-    amplitude arrays (per m of road amplitude); None until then.
+    Drawn by ``quartercar.frequency.paper_fig10(scenario, out_path)`` once
+    :mod:`quartercar.frequency` has it (issue 5); None until then.
     """
     from .. import frequency
 
-    frf = getattr(frequency, "frf", None)
-    if frf is None:
+    fig10 = getattr(frequency, "paper_fig10", None)
+    if fig10 is None:
         return None
-    import matplotlib.pyplot as plt
-
-    f = np.linspace(0.1, 20.0, 400)
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-    for name, d in study.scenario.dampers.items():
-        try:
-            h = frf(study.scenario.car, d, f)
-        except (TypeError, ValueError, InputError, NotImplementedError):
-            continue
-        axes[0].plot(f, np.abs(np.asarray(h["body_acc"])), label=name)
-        axes[1].plot(f, np.abs(np.asarray(h["susp_defl"])), label=name)
-    axes[0].set_ylabel("Body acceleration / road\n[(m/s^2)/m]")
-    axes[1].set_ylabel("Suspension deflection / road\n[m/m]")
-    axes[1].set_xlabel("Frequency [Hz]")
-    axes[0].legend(fontsize=8)
-    axes[0].set_title("Fig. 10: frequency responses")
-    return fig
+    fig10(study.scenario, path)
+    return Path(path)
 
 
-#: figure file name -> builder; a builder returns None when its prerequisites are missing
+def _fig10_available() -> bool:
+    from .. import frequency
+
+    return hasattr(frequency, "paper_fig10")
+
+
+def _saved(builder: Callable) -> Callable:
+    """Turn a builder ``study -> Figure | None`` into a hook ``(study, path) -> path | None``."""
+
+    def hook(study: PaperStudy, path: Path) -> Path | None:
+        fig = builder(study)
+        if fig is None:
+            return None
+        save_figure(fig, path)
+        return Path(path)
+
+    hook.__name__ = hook.__qualname__ = builder.__name__
+    hook.__doc__ = builder.__doc__
+    return hook
+
+
+#: figure file name -> hook ``(study, path) -> path written, or None when its prerequisites are missing``
 FIGURE_HOOKS: dict[str, Callable] = {
-    "fig1_damper_laws.png": figure1,
-    "fig3_road_profile.png": figure3,
-    "fig7_linear_vs_piecewise.png": figure7,
-    "fig8_adams_with_hysteresis.png": figure8,
-    "fig9_all_models.png": figure9,
+    "fig1_damper_laws.png": _saved(figure1),
+    "fig3_road_profile.png": _saved(figure3),
+    "fig7_linear_vs_piecewise.png": _saved(figure7),
+    "fig8_adams_with_hysteresis.png": _saved(figure8),
+    "fig9_all_models.png": _saved(figure9),
     "fig10_frequency_response.png": figure10,
 }
+#: hooks that cost more than the command's time budget (stepped-sine runs): drawn only when asked
+SLOW_FIGURES = ("fig10_frequency_response.png",)
 MISSING_FIGURE_REASONS = {
     "fig8_adams_with_hysteresis.png": "Fig. 8 needs a hysteresis damper in the scenario ([dampers.hysteresis]).",
-    "fig10_frequency_response.png": "Fig. 10 needs an FRF function (quartercar.frequency.frf, issue 5).",
+    "fig10_frequency_response.png": "Fig. 10 needs quartercar.frequency.paper_fig10 (issue 5).",
 }
 
 
@@ -757,7 +764,10 @@ def report_markdown(study: PaperStudy, figures: dict) -> str:
     # figures
     L += ["## Figures", ""]
     for name, path in figures.items():
-        if path is None:
+        if path is None and name in SLOW_FIGURES and _fig10_available():
+            L += [f"- {name}: not drawn by default (stepped-sine runs cost several seconds); "
+                  "run `quartercar paper --fig10`.", ""]
+        elif path is None:
             L += [f"- {MISSING_FIGURE_REASONS.get(name, name + ': not drawn.')}", ""]
         else:
             L += [f"![{name}]({Path(path).name})", ""]
@@ -858,8 +868,12 @@ def _ambiguities(study: PaperStudy) -> list[str]:
     return out
 
 
-def write_outputs(study: PaperStudy, out: Path, *, progress: bool = False) -> list[Path]:
-    """Write the CSV files, figures and ``report.md`` into directory ``out``; return the paths."""
+def write_outputs(study: PaperStudy, out: Path, *, slow_figures: bool = False, progress: bool = False) -> list[Path]:
+    """Write the CSV files, figures and ``report.md`` into directory ``out``; return the paths.
+
+    ``slow_figures`` also draws the hooks of :data:`SLOW_FIGURES` (Fig. 10:
+    stepped-sine runs that take several seconds).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -889,15 +903,14 @@ def write_outputs(study: PaperStudy, out: Path, *, progress: bool = False) -> li
     figures = {}
     from tqdm.auto import tqdm
 
-    for name, builder in tqdm(list(FIGURE_HOOKS.items()), desc="figures", unit="fig", disable=not progress,
-                              leave=False):
-        fig = builder(study)
-        if fig is None:
+    for name, hook in tqdm(list(FIGURE_HOOKS.items()), desc="figures", unit="fig", disable=not progress,
+                           leave=False):
+        if name in SLOW_FIGURES and not slow_figures:
             figures[name] = None
             continue
-        save_figure(fig, out / name)
-        figures[name] = out / name
-        paths.append(out / name)
+        figures[name] = hook(study, out / name)
+        if figures[name] is not None:
+            paths.append(figures[name])
     write_text(out / "report.md", report_markdown(study, figures))
     paths.append(out / "report.md")
     return paths
