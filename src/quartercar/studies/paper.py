@@ -747,9 +747,10 @@ def report_markdown(study: PaperStudy, figures: dict) -> str:
               f"(best: {100 * w.rms_rel_error:.1f} % RMS, {100 * w.max_abs_rel_error:.1f} % worst). Over the whole "
               f"10 s run the simulated RMS values are "
               f"{100 * abs(cand.iloc[1].rms_rel_error):.0f} % (RMS) off, mostly too low: the published RMS values "
-              "are much larger than a whole-run time average, consistent with a window that covers the first bump "
-              "and little of the decay, or with an average over the variable solver steps of Simulink (which "
-              "crowd into the transients). `rms_windows.csv` has the per-value differences.", ""]
+              "are much larger than a whole-run time average. Possible explanations, which the paper does not let "
+              "us check: a window that covers the first bump and little of the decay, or an average over "
+              "Simulink's variable solver steps (which crowd into the transients) rather than over time. "
+              "`rms_windows.csv` has the per-value differences.", ""]
     # natural frequencies
     nf = study.natural_frequencies
     L += ["## Natural frequencies (Eq. 12-13)", "",
@@ -784,30 +785,43 @@ def _ambiguities(study: PaperStudy) -> list[str]:
         out.extend([f"- **{title}.** {text}", ""])
 
     lin = res["linear"].metrics() if "linear" in res else {}
+    p3 = pub["table3"]["piecewise"]
+    pp = pub["table3"]["polynomial"]
+    t3_pw = f"{p3['peak_body_acc']}, {p3['peak_body_disp']}, {p3['peak_susp_defl']}"
     item("Sign convention",
          "The damper velocity is v = x_s' - x_u' (positive = extension/rebound), the damper force is positive in "
          "rebound and enters Eq. 6 with +f; suspension deflection is x_s - x_u (positive = extension), "
          "displacements are positive up. Fig. 1's text (positive force = rebound) and the linear Table 3 values "
-         f"(simulated peak deflection {_m(lin, 'peak_susp_defl')} m vs 0.0759 m published) support this; the "
+         f"(simulated peak deflection {_m(lin, 'peak_susp_defl')} m vs {pub['table3']['linear']['peak_susp_defl']} m "
+         "published) support this; the "
          f"largest *compression* deflection of the linear run is {_fmt(-res['linear'].susp_defl.min()) if lin else ''} "
          "m, not a published number."
          + (f" Swapping the rebound and compression coefficients of the piecewise law would give peaks "
             f"{_m(chk['piecewise_swapped_strokes'], 'peak_body_acc')} m/s^2, "
             f"{_m(chk['piecewise_swapped_strokes'], 'peak_body_disp')} m, "
-            f"{_m(chk['piecewise_swapped_strokes'], 'peak_susp_defl')} m instead (published 5.753, 0.0577, "
-            "0.0573)." if "piecewise_swapped_strokes" in chk else ""))
+            f"{_m(chk['piecewise_swapped_strokes'], 'peak_susp_defl')} m instead (published {t3_pw})." if "piecewise_swapped_strokes" in chk else ""))
     item("c_c2 missing, Eq. 2 typo",
          "Table 1 lost the value of c_c2, and Eq. 2 (and Eq. 9) print its branch as v > -0.2 m/s, which overlaps "
          "the c_c1 branch; the branch is v < -0.2 m/s (band edges belong to the lower-speed band's upper side as in "
          "Eq. 1: -0.2 <= v < 0 is c_c1). c_c2 is identified from Table 3 (section above); Eq. 9's second '(5)' label "
          "is Eq. 8.")
+    pw = study.scenario.dampers.get("piecewise")
+    jumps = ""
+    if isinstance(pw, _dampers.Piecewise) and pw.form == "proportional" and pw.compression.size == 2:
+        br, bc = float(pw.rebound_breakpoints[0]), float(pw.compression_breakpoints[0])
+        fr = pw.force(np.array([br - 1e-9, br]))
+        fc = pw.force(np.array([-bc, -bc - 1e-9]))
+        jumps = (f" (in the scenario's law: rebound {fr[0]:.0f} -> {fr[1]:.0f} N at {br:g} m/s, compression "
+                 f"{fc[0]:.0f} -> {fc[1]:.0f} N at -{bc:g} m/s)")
     item("Proportional or continuous piecewise law",
-         "Eq. 1-2 read literally are proportional in each band (f = c v), so the force jumps at +-0.2 m/s "
-         "(rebound 555 -> 375 N, compression 333 N -> 0.2 c_c2). A bilinear law from Calvo et al. [8] would be "
-         "continuous. Both were identified; the residuals above say which one the published numbers support.")
+         "Eq. 1-2 read literally are proportional in each band (f = c v), so the force jumps at the breakpoints"
+         + jumps + ". A bilinear law as in Calvo et al. [8] would be continuous. Both forms were identified; the "
+         "residuals above say which one the published numbers support. The jumps make the piecewise body "
+         "acceleration ragged after the first bump (Fig. 7b).")
     item("Peak = largest positive value",
          "Tables 2-3 report 'peak amplitude' without a sign; the published values are matched by the largest "
-         f"positive value (e.g. linear peak body acceleration {_m(lin, 'peak_body_acc')} m/s^2 vs 10.557), not the "
+         f"positive value (e.g. linear peak body acceleration {_m(lin, 'peak_body_acc')} m/s^2 vs "
+         f"{pub['table3']['linear']['peak_body_acc']}), not the "
          f"largest absolute value ({_m(lin, 'peak_abs_body_acc')} m/s^2). Peaks are taken on the output grid "
          f"({1000 * study.scenario.dt_out:g} ms).")
     if "polynomial_equilibrium" in chk and "polynomial" in res:
@@ -821,15 +835,17 @@ def _ambiguities(study: PaperStudy) -> list[str]:
              "(`initial = \"equilibrium\"`) changes the polynomial peaks from "
              f"{_m(pm, 'peak_body_acc')} / {_m(pm, 'peak_body_disp')} / {_m(pm, 'peak_susp_defl')} to "
              f"{_m(eq, 'peak_body_acc')} / {_m(eq, 'peak_body_disp')} / {_m(eq, 'peak_susp_defl')} "
-             "(m/s^2 / m / m; published 5.938 / 0.0676 / 0.0636).")
+             f"(m/s^2 / m / m; published {pp['peak_body_acc']} / {pp['peak_body_disp']} / "
+             f"{pp['peak_susp_defl']}).")
     w = study.rms_window
     if w:
+        c = w.candidates.set_index("definition")
+        wr = c.loc["whole run", [k for k in c.columns if ":" in k]].astype(float)
         item("RMS window and sampling",
              f"Not stated. The window that best explains the published RMS values is {w.t0:.2f}-{w.t1:.2f} s "
              f"({100 * w.rms_rel_error:.1f} % RMS error); it is used for Table 3. Whole-run RMS values are "
-             "40-50 % lower than published. See the RMS section.")
+             f"{100 * -wr.max():.0f} to {100 * -wr.min():.0f} % lower than published. See the RMS section.")
     p2 = pub["table2"]["piecewise"]
-    p3 = pub["table3"]["piecewise"]
     t2txt = ""
     if study.identification_table2 is not None:
         r2 = study.identification_table2.results
@@ -839,7 +855,8 @@ def _ambiguities(study: PaperStudy) -> list[str]:
     item("Table 2 vs Table 3",
          f"The piecewise Simulink peaks disagree: body displacement {p2['peak_body_disp']['simulink']} m (Table 2) "
          f"vs {p3['peak_body_disp']} m (Table 3), suspension deflection {p2['peak_susp_defl']['simulink']} vs "
-         f"{p3['peak_susp_defl']} m, while the body accelerations agree (5.74 vs 5.753). Table 3 is the target "
+         f"{p3['peak_susp_defl']} m, while the body accelerations agree ({p2['peak_body_acc']['simulink']} vs "
+         f"{p3['peak_body_acc']} m/s^2). Table 3 is the target "
          "(it is the fuller table and its linear row agrees with Table 2's)." + t2txt)
     if study.table2_adams is not None and len(study.table2_adams):
         a = study.table2_adams
@@ -851,21 +868,35 @@ def _ambiguities(study: PaperStudy) -> list[str]:
              f"{1000 * dx:.2f} mm in displacement and {dv:.3f} m/s in velocity (Fig. 3), so the simulated responses "
              "on the two roads nearly coincide (Fig. 7). Table 2's Adams column is compared with the STEP road "
              f"above; the largest difference there is {worst.metric} of the {worst.model} law "
-             f"({100 * worst.d:.1f} % in magnitude). The road shape cannot explain the published Simulink-Adams "
-             "differences (e.g. linear peak body acceleration 10.55 vs 9.07 m/s^2); the Adams model must differ "
-             "in ways the paper does not give (SPLINE interpolation of the piecewise law, joints, solver, output "
-             "sampling).")
+             f"({100 * worst.d:.1f} % in magnitude). The road shape explains little of the published "
+             "Simulink-Adams differences: " + _road_effect(study) + " The rest comes from differences between the "
+             "paper's two models that it does not describe (it names only the SPLINE used for the piecewise law in "
+             "Adams; solvers and output sampling are not stated).")
     if "linear" in study.adams_results:
         la = study.adams_results["linear"].metrics()
         item("Unsprung mass acceleration",
              "Only in Table 2, and not used for identification. Simulated linear peak "
              f"{_m(lin, 'peak_wheel_acc')} m/s^2 on the Eq. 11 road and {_m(la, 'peak_wheel_acc')} m/s^2 on the "
-             "STEP road, vs 30.81 (Simulink) and 31.88 (Adams) published; the paper gives nothing that would "
-             "explain the 6 % difference to its Simulink value.")
+             f"STEP road, vs {pub['table2']['linear']['peak_wheel_acc']['simulink']} (Simulink) and "
+             f"{pub['table2']['linear']['peak_wheel_acc']['adams']} (Adams) published "
+             f"({_pct(lin['peak_wheel_acc'] / pub['table2']['linear']['peak_wheel_acc']['simulink'] - 1)} against "
+             "Simulink); the paper gives nothing that would explain the difference.")
     item("Hysteresis column",
          "Computed by the paper in Adams from unpublished measured loops [6]; a hysteresis law fitted to those "
          "loops is another issue. Its cells stay empty until the scenario has a `[dampers.hysteresis]` table.")
     return out
+
+
+def _road_effect(study: PaperStudy) -> str:
+    """One sentence: how much the road shape changes the linear peak body acceleration, vs the published gap."""
+    if "linear" not in study.results or "linear" not in study.adams_results:
+        return ""
+    p = study.published["table2"]["linear"]["peak_body_acc"]
+    e = study.results["linear"].metrics()["peak_body_acc"]
+    a = study.adams_results["linear"].metrics()["peak_body_acc"]
+    return (f"the linear peak body acceleration goes from {e:.3g} (Eq. 11) to {a:.3g} m/s^2 (STEP road), "
+            f"{_pct(a / e - 1)}, while the paper's Adams value is {_pct(p['adams'] / p['simulink'] - 1)} from its "
+            "Simulink value.")
 
 
 def write_outputs(study: PaperStudy, out: Path, *, slow_figures: bool = False, progress: bool = False) -> list[Path]:
