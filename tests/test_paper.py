@@ -142,6 +142,14 @@ def test_cli_writes_everything(tmp_path, capsys):
     assert t3[t3.model == "hysteresis"].simulated.isna().all()
     assert (out / "fig1_damper_laws.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(out.glob("*.part"))
+    report = (out / "report.md").read_text()
+    for topic in ("Sign convention", "c_c2 missing, Eq. 2 typo", "Peak = largest positive value",
+                  "Initial state", "RMS window and sampling", "Table 2 vs Table 3", "Adams STEP road vs Eq. 11",
+                  "Hysteresis column"):
+        assert f"**{topic}" in report, topic
+    for name in ("fig1_damper_laws.png", "fig3_road_profile.png", "fig7_linear_vs_piecewise.png",
+                 "fig9_all_models.png"):
+        assert f"]({name})" in report
 
 
 def test_cli_out_is_a_file(tmp_path, capsys):

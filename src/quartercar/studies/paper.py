@@ -487,6 +487,8 @@ def figure7(study: PaperStudy):
             ax.set_ylabel(f"{LABELS[q]}\n[{UNITS[q]}]", fontsize=8)
             ax.grid(True, alpha=0.3)
             ax.set_xlim(0, t_max)
+            ax.text(0.99, 0.95, f"({'i' * (i + 1) if i < 3 else 'iv'})", transform=ax.transAxes, ha="right",
+                    va="top", fontsize=8)
         axes[0, j].set_title(f"({'ab'[j]}) {m}")
         axes[-1, j].set_xlabel("Time [s]")
     axes[0, 0].legend(fontsize=7)
@@ -501,7 +503,8 @@ def figure9(study: PaperStudy):
 
     qs = ("body_acc", "body_disp", "susp_defl")
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for ax, q in zip(axes, qs):
+    for ax, q, letter in zip(axes, qs, "abc"):
+        ax.text(0.5, 0.95, f"({letter})", transform=ax.transAxes, ha="center", va="top", fontsize=9)
         for name, r in study.results.items():
             ax.plot(r.t, getattr(r, q), lw=1, label=name)
         ax.set_ylabel(f"{LABELS[q]} [{UNITS[q]}]", fontsize=9)
