@@ -186,3 +186,26 @@ def test_figure_hooks_fig10_drawn_when_frequency_provides_it(study, tmp_path, mo
     assert calls == [study.scenario] and path.read_bytes() == b"png"
     md = paper.report_markdown(study, {"fig10_frequency_response.png": path, "fig8_adams_with_hysteresis.png": None})
     assert "![fig10_frequency_response.png](fig10.png)" in md and "Fig. 8 needs a hysteresis damper" in md
+
+
+def test_cli_users_scenario_copy(tmp_path, capsys):
+    # a user's scenario without the paper's laws: the study runs, the missing columns stay empty and say why
+    sc = tmp_path / "mine.toml"
+    sc.write_text('[car]\nm_s = 400.0\n[road]\ntype = "paper-bump"\n'
+                  '[dampers.soft]\ntype = "linear"\nc = 1500.0\n')
+    out = tmp_path / "res"
+    assert main(["paper", "--out", str(out), "--scenario", str(sc), "--no-identify"]) == 0
+    text = capsys.readouterr().out
+    assert "no damper named 'piecewise'" in text
+    t3 = pd.read_csv(out / "table3.csv")
+    assert t3.simulated.isna().all()
+    nf = pd.read_csv(out / "natural_frequencies.csv")
+    assert nf.linear_c_s.tolist() == [1500.0, 1500.0]  # the damped modes use the scenario's linear law
+    assert "soft" in (out / "report.md").read_text()
+
+
+def test_cli_out_below_a_file(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["paper", "--out", str(f / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err
