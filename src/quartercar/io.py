@@ -41,11 +41,15 @@ def write_frame(path: str | Path, frame, **kwargs) -> None:
             frame.to_csv(tmp, index=False, float_format=kwargs.pop("float_format", "%.10g"), **kwargs)
 
 
-def save_figure(fig, path: str | Path, dpi: int = 120) -> None:
-    """Save a Matplotlib figure atomically (format from the suffix) and close it."""
+def save_figure(fig, path: str | Path, dpi: int = 120, tight: bool = True) -> None:
+    """Save a Matplotlib figure atomically (format from the suffix) and close it.
+
+    ``tight`` crops to the drawn content (``bbox_inches="tight"``), which costs
+    an extra draw; figures with fixed margins can pass ``tight=False``.
+    """
     import matplotlib.pyplot as plt
 
     path = Path(path)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png", bbox_inches="tight")
+        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png", bbox_inches="tight" if tight else None)
     plt.close(fig)
