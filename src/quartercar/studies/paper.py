@@ -433,7 +433,7 @@ def figure1(study: PaperStudy):
     axes[1].set_title("(b) over the velocity range reached on the road")
     axes[0].legend(fontsize=8)
     fig.suptitle("Fig. 1: damper force-velocity laws")
-    fig.subplots_adjust(wspace=0.25, top=0.86)  # fixed margins: tight_layout would cost a full draw
+    fig.subplots_adjust(left=0.075, right=0.985, bottom=0.12, top=0.86, wspace=0.2)  # fixed: no tight_layout draw
     return fig
 
 
@@ -462,7 +462,7 @@ def figure3(study: PaperStudy):
     ax2.set_ylabel("STEP - Eq. 11 [mm]")
     ax2.set_xlabel("Time [s]")
     ax2.grid(True, alpha=0.3)
-    fig.subplots_adjust(hspace=0.1)
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.1, top=0.93, hspace=0.1)
     return fig
 
 
@@ -493,7 +493,7 @@ def figure7(study: PaperStudy):
         axes[-1, j].set_xlabel("Time [s]")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle("Fig. 7: responses of the linear and piecewise dampers")
-    fig.subplots_adjust(hspace=0.12, wspace=0.28, top=0.93)
+    fig.subplots_adjust(left=0.08, right=0.985, bottom=0.06, top=0.93, hspace=0.12, wspace=0.22)
     return fig
 
 
@@ -513,7 +513,7 @@ def figure9(study: PaperStudy):
     axes[0].set_title("Fig. 9: all damper models, scenario road")
     axes[-1].set_xlabel("Time [s]")
     axes[-1].set_xlim(0, study.scenario.t_end)
-    fig.subplots_adjust(hspace=0.12)
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.07, top=0.95, hspace=0.12)
     return fig
 
 
@@ -534,7 +534,7 @@ def figure8(study: PaperStudy):
     axes[0].set_title("Fig. 8: linear, piecewise and hysteresis dampers, Adams STEP road")
     axes[-1].set_xlabel("Time [s]")
     axes[-1].set_xlim(0, min(study.scenario.t_end, 6.0))
-    fig.subplots_adjust(hspace=0.12)
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.07, top=0.95, hspace=0.12)
     return fig
 
 
@@ -566,7 +566,7 @@ def _saved(builder: Callable) -> Callable:
         fig = builder(study)
         if fig is None:
             return None
-        save_figure(fig, path)
+        save_figure(fig, path, tight=False)  # the builders set their own margins
         return Path(path)
 
     hook.__name__ = hook.__qualname__ = builder.__name__
