@@ -209,3 +209,10 @@ def test_cli_out_below_a_file(tmp_path, capsys):
     f.write_text("x")
     assert main(["paper", "--out", str(f / "sub")]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_adams_road_comparison(study):
+    a = study.table2_adams.set_index(["model", "metric"])
+    direct = simulate(study.scenario.car, study.scenario.dampers["linear"], paper._roads.adams_step_bump()).metrics()
+    assert a.loc[("linear", "peak_body_acc"), "simulated"] == pytest.approx(direct["peak_body_acc"], rel=1e-12)
+    assert a.loc[("linear", "peak_body_acc"), "rel_diff_adams"] == pytest.approx(direct["peak_body_acc"] / 9.07 - 1)

@@ -369,7 +369,8 @@ def run_study(sc: Scenario, *, published: dict | None = None, identify: bool = T
         notes.append(f"No RMS window was fitted ({e}); RMS values are over the whole run.")
     tick(steps[5])
     t2f = table2_frame(results, published)
-    t2a = table2_frame(adams, published)
+    t2a = table2_frame(adams, published)  # against the Adams column: same laws on the STEP road
+    t2a = t2a.drop(columns="rel_diff_simulink").assign(rel_diff_adams=t2a.simulated / t2a.published_adams - 1.0)
     t3f = table3_frame(results, published, window)
     nf = natural_frequencies_frame(sc, published)
     tick(steps[6])
@@ -683,7 +684,7 @@ def report_markdown(study: PaperStudy, figures: dict) -> str:
           "The same laws on the Adams STEP road, against the Adams column:", "",
           _md_table(("metric", "model", "Adams", "simulated (STEP road)", "diff vs Adams"),
                     [(r.metric, r.model, _fmt(r.published_adams), _fmt(r.simulated),
-                      _pct(r.simulated / r.published_adams - 1)) for r in study.table2_adams.itertuples()]), ""]
+                      _pct(r.rel_diff_adams)) for r in study.table2_adams.itertuples()]), ""]
     w = study.rms_window
     L += ["## Table 3: peak and RMS values", ""]
     if w:
@@ -863,7 +864,7 @@ def _ambiguities(study: PaperStudy) -> list[str]:
          "(it is the fuller table and its linear row agrees with Table 2's)." + t2txt)
     if study.table2_adams is not None and len(study.table2_adams):
         a = study.table2_adams
-        worst = a.assign(d=(a.simulated / a.published_adams - 1).abs()).sort_values("d").iloc[-1]
+        worst = a.assign(d=a.rel_diff_adams.abs()).sort_values("d").iloc[-1]
         dx, dv = road_difference(study)
         item("Adams STEP road vs Eq. 11",
              "The Adams model was driven by four STEP functions (cubic smooth steps up over 0.125 s and down over "
