@@ -234,7 +234,24 @@ def scan_rms_windows(results: dict, published: dict, *, step: float = 0.01, min_
 
 
 def table2_frame(results: dict, published: dict, key: str = "table2"):
-    """Table 2 (peaks, Simulink and Adams) beside the simulated peaks."""
+    """Table 2 (peaks, Simulink and Adams) beside the simulated peaks.
+
+    Parameters
+    ----------
+    results : dict
+        Damper name -> :class:`SimulationResult`; ``linear`` and ``piecewise``
+        are used (missing ones give NaN cells).
+    published : dict
+        :func:`published_tables`.
+    key : str
+        Table of ``published`` to compare with.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``metric, model, published_simulink, published_adams, simulated,
+        rel_diff_simulink`` (SI units; peak = largest positive value over the run).
+    """
     import pandas as pd
 
     rows = []
@@ -254,6 +271,20 @@ def table3_frame(results: dict, published: dict, window: tuple[float, float] | N
 
     Models missing from ``results`` (e.g. ``hysteresis`` before the scenario
     has such a law) get empty (NaN) ``simulated`` cells.
+
+    Parameters
+    ----------
+    results : dict
+        Damper name -> :class:`SimulationResult`.
+    published : dict
+        :func:`published_tables`.
+    window : (t0, t1) or None
+        RMS window, s (None: the whole run); peaks are always over the run.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``metric, model, published, simulated, rel_diff`` (SI units).
     """
     import pandas as pd
 
@@ -271,7 +302,17 @@ def table3_frame(results: dict, published: dict, window: tuple[float, float] | N
 
 
 def natural_frequencies_frame(sc: Scenario, published: dict):
-    """Eq. 12-13 as printed beside the exact undamped and the damped modes of the linear law."""
+    """Eq. 12-13 as printed beside the exact undamped and the damped modes of the linear law.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per mode (body, wheel hop): ``published_hz`` (the paper's
+        1.12 / 11.17 Hz), ``eq_as_printed_hz`` (Eq. 12-13 evaluated for the
+        scenario's car), ``undamped_hz`` (:meth:`QuarterCar.undamped_natural_frequencies`),
+        ``linear_c_s`` (N s/m), ``damped_hz`` and ``damping_ratio``
+        (:func:`quartercar.frequency.linear_modes`; NaN without a linear law).
+    """
     import pandas as pd
 
     from .. import frequency
