@@ -54,4 +54,8 @@ def run(a: argparse.Namespace) -> int:
     paths = paper.write_outputs(study, a.out, slow_figures=a.fig10, progress=True)
     print(paper.summary_text(study))
     print(f"\nwrote {len(paths)} files to {a.out}/: " + ", ".join(p.name for p in paths), file=sys.stdout)
+    written = {p.name for p in paths}
+    for name in paper.FIGURE_HOOKS:
+        if name not in written:
+            print("not drawn: " + paper.missing_figure_reason(name))
     return 0

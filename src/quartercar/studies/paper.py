@@ -601,6 +601,14 @@ def _fig10_available() -> bool:
     return hasattr(frequency, "paper_fig10")
 
 
+def missing_figure_reason(name: str) -> str:
+    """Why figure ``name`` of :data:`FIGURE_HOOKS` was not drawn (one sentence)."""
+    if name in SLOW_FIGURES and _fig10_available():
+        return (f"{name}: not drawn by default (its stepped-sine runs take several seconds); run "
+                "`quartercar paper --fig10`.")
+    return MISSING_FIGURE_REASONS.get(name, f"{name}: not drawn.")
+
+
 def _saved(builder: Callable) -> Callable:
     """Turn a builder ``study -> Figure | None`` into a hook ``(study, path) -> path | None``."""
 
@@ -634,7 +642,7 @@ MISSING_FIGURE_REASONS = {
 
 
 # --------------------------------------------------------------------------- text output
-def _fmt(x, digits=4) -> str:
+def _fmt(x, digits=5) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return ""
     return f"{x:.{digits}g}"
@@ -810,11 +818,8 @@ def report_markdown(study: PaperStudy, figures: dict) -> str:
     # figures
     L += ["## Figures", ""]
     for name, path in figures.items():
-        if path is None and name in SLOW_FIGURES and _fig10_available():
-            L += [f"- {name}: not drawn by default (stepped-sine runs cost several seconds); "
-                  "run `quartercar paper --fig10`.", ""]
-        elif path is None:
-            L += [f"- {MISSING_FIGURE_REASONS.get(name, name + ': not drawn.')}", ""]
+        if path is None:
+            L += [f"- {missing_figure_reason(name)}", ""]
         else:
             L += [f"![{name}]({Path(path).name})", ""]
     L += ["", "## Ambiguities of the paper and how they are resolved", ""]
