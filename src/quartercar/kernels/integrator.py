@@ -99,6 +99,8 @@ def rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy):
     ks = car[2]
     kt = car[3]
     ct = car[4]
+    ims = car[5]  # 1/m_s and 1/m_u, precomputed by integrate()
+    imu = car[6]
     xr, xrd = road_eval(rp, iv, t)
     d = y[0] - y[2]
     tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
@@ -107,9 +109,9 @@ def rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy):
     else:  # Filippov: v' = 0  =>  f = -(k_s d / m_s + (k_s d + F_t) / m_u) / (1/m_s + 1/m_u)
         f = -(ks * d / ms + (ks * d + tyre) / mu) / (1.0 / ms + 1.0 / mu)
     dy[0] = y[1]
-    dy[1] = (-ks * d - f) / ms - grav
+    dy[1] = (-ks * d - f) * ims - grav
     dy[2] = y[3]
-    dy[3] = (ks * d + tyre + f) / mu - grav
+    dy[3] = (ks * d + tyre + f) * imu - grav
     law_state_rhs(kind, lp, seg, y, f, dy)
     return f, tyre, xr
 
@@ -168,13 +170,13 @@ def _write_acc(acc, q, mx, mn, s2):
 
 
 @njit(cache=True, error_model="numpy")
-def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
+def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
               w0, w1, store, k0, out, acc, info):
     """Integrate one quarter car from ``t = 0`` to ``t_end``.
 
     Parameters
     ----------
-    car : (5,) [m_s, m_u, k_s, k_t, c_t] (kg, N/m, N s/m)
+    car_in : (5,) [m_s, m_u, k_s, k_t, c_t] (kg, N/m, N s/m)
     grav : gravity, m/s^2 (0 = none)
     kind, lp : damper law (see :mod:`.laws`)
     rp : packed road (see :mod:`.roads`)
@@ -189,6 +191,11 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
         and (row 0 only) count of the METRIC_NAMES quantities in the window
     info : (N_INFO,) status, failure time, failing component, step counters
     """
+    car = np.empty(7)  # [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u]
+    for q in range(5):
+        car[q] = car_in[q]
+    car[5] = 1.0 / car_in[0]
+    car[6] = 1.0 / car_in[1]
     ny = y_init.size
     y = y_init.copy()
     y1 = np.empty(ny)
@@ -357,12 +364,13 @@ def integrate(car, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, a
 
         # accept the step: emit the grid points in [t, t1) (and t_end at the end)
         info[INFO_ACCEPTED] += 1
+        inv_hs = 1.0 / hs
         last = t1 >= t_end
         while k_out < n_out:
             tg = k_out * dt_out
             if tg >= t1 and not (last and tg <= t_end + 1e-9 * dt_out):
                 break
-            theta = min((tg - t) / hs, 1.0)
+            theta = min((tg - t) * inv_hs, 1.0)
             if (k_out < k0) if store else not (w0 <= tg <= w1):
                 k_out += 1
                 continue
