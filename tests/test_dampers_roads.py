@@ -90,8 +90,8 @@ def test_sine_step_table_and_sums():
     both = qc.roads.paper_bump() + s + tab
     assert np.abs(both.displacement(t) - (qc.roads.paper_bump().displacement(t) + s.displacement(t)
                                           + tab.displacement(t))).max() < 1e-15
-    with pytest.raises(qc.InputError, match="at most 2 may overlap"):
-        (s + s + s).kernel_params()
+    triple = s + s + s
+    assert np.abs(triple.displacement(t) - 3 * s.displacement(t)).max() < 1e-15
 
 
 def test_batch_rows_equal_single_runs():

@@ -17,18 +17,13 @@ import numpy as np
 from .errors import InputError, finite_array, non_negative, positive, real, strictly_increasing
 from .kernels import roads as _k
 
-# term kinds (Python side only; the kernel sees the packed interval table)
-COS_BUMP, STEP, HEAVISIDE, SINE, TABLE = range(5)
-MAX_SINUSOIDS = 2  # sinusoidal terms active at once (kernel row layout)
-
 
 @dataclass(frozen=True)
 class Road:
     """A road profile: a sum of bumps, steps, sines and sampled tables.
 
     Use :func:`paper_bump`, :func:`cosine_bumps`, :func:`adams_step_bump`,
-    :func:`step`, :func:`sine` or :func:`sampled` to build one; add roads
-    with ``+``.
+    :func:`step`, :func:`sine` or :func:`sampled` to build one.
     """
 
     terms: tuple = ()
@@ -40,102 +35,53 @@ class Road:
             return NotImplemented
         shift = len(self.tables)
         terms = self.terms + tuple(
-            (k, a + shift if k == TABLE else a, *rest) for (k, a, *rest) in other.terms
+            (k, a + shift if k == _k.TABLE else a, *rest) for (k, a, *rest) in other.terms
         )
         return Road(terms, self.tables + other.tables, f"{self.name}+{other.name}")
+
+    def kernel_params(self) -> np.ndarray:
+        """Packed road for the kernel (layout in :mod:`quartercar.kernels.roads`)."""
+        return self._packed.copy()
 
     def breakpoints(self) -> np.ndarray:
         """Sorted times (s) at which the profile or one of its derivatives is not smooth."""
         return self._breakpoints.copy()
 
-    def kernel_params(self) -> np.ndarray:
-        """The interval table of :mod:`quartercar.kernels.roads` (flattened rows)."""
-        return self._packed.copy()
+    @cached_property
+    def _packed(self) -> np.ndarray:
+        head = [float(len(self.terms))]
+        body: list[float] = []
+        data: list[float] = []
+        offset0 = 1 + _k.TERM_WIDTH * len(self.terms)
+        offsets = []
+        for t, x in self.tables:
+            offsets.append(offset0 + len(data))
+            data.extend(t)
+            data.extend(x)
+        for kind, *vals in self.terms:
+            vals = list(vals)
+            if kind == _k.TABLE:
+                idx = int(vals[0])
+                vals = [float(offsets[idx]), float(len(self.tables[idx][0]))]
+            vals = vals + [0.0] * (_k.TERM_WIDTH - 1 - len(vals))
+            body.extend([float(kind), *vals])
+        return np.array(head + body + data, dtype=float)
 
     @cached_property
     def _breakpoints(self) -> np.ndarray:
         pts: list[float] = []
         for kind, *vals in self.terms:
-            if kind == COS_BUMP:
+            if kind in (_k.COS_BUMP,):
                 pts += [vals[0], vals[1]]
-            elif kind == STEP:
+            elif kind == _k.STEP:
                 pts += [vals[0], vals[2]]
-            elif kind == HEAVISIDE:
+            elif kind == _k.HEAVISIDE:
                 pts += [vals[0]]
-            elif kind == SINE:
+            elif kind == _k.SINE:
                 pts += [v for v in (vals[3], vals[4]) if math.isfinite(v)]
-            elif kind == TABLE:
+            elif kind == _k.TABLE:
                 pts += list(self.tables[int(vals[0])][0])
         return np.unique(np.array(pts, dtype=float))
-
-    @cached_property
-    def _packed(self) -> np.ndarray:
-        tb = self._breakpoints
-        n = tb.size + 1
-        lefts = np.concatenate([[tb[0] if tb.size else 0.0], tb])
-        rows = np.zeros((n, _k.ROW))
-        rows[:, 0] = lefts
-        tables = [(np.asarray(t), np.asarray(x)) for t, x in self.tables]
-        for i in range(n):
-            o = lefts[i]
-            # a point strictly inside interval i decides which branch of each term applies
-            if tb.size == 0:
-                probe = 0.0
-            elif i == 0:
-                probe = tb[0] - 1.0
-            elif i == n - 1:
-                probe = tb[-1] + 1.0
-            else:
-                probe = 0.5 * (tb[i - 1] + tb[i])
-            poly = np.zeros(4)
-            trig = []
-            for kind, *v in self.terms:
-                if kind == COS_BUMP:
-                    t0, t1, a = v
-                    if t0 <= probe < t1:
-                        w = 2.0 * math.pi / (t1 - t0)
-                        poly[0] += 0.5 * a
-                        trig.append((0.5 * a, w, w * (o - t0) + math.pi))
-                elif kind == STEP:
-                    t0, h0, t1, h1 = v
-                    if probe < t0:
-                        poly[0] += h0
-                    elif probe >= t1:
-                        poly[0] += h1
-                    else:  # h0 + (h1 - h0) u^2 (3 - 2u), u = (tau + o - t0) / L, expanded in tau
-                        lam = 1.0 / (t1 - t0)
-                        u = np.polynomial.Polynomial([(o - t0) * lam, lam])
-                        p = h0 + (h1 - h0) * u * u * (3.0 - 2.0 * u)
-                        poly[: p.coef.size] += p.coef
-                elif kind == HEAVISIDE:
-                    t0, h = v
-                    if probe >= t0:
-                        poly[0] += h
-                elif kind == SINE:
-                    a, f, ph, ts, te = v
-                    if ts <= probe < te:
-                        w = 2.0 * math.pi * f
-                        trig.append((a, w, w * (o - ts) + ph - 0.5 * math.pi))
-                else:  # TABLE, linear between samples, held outside
-                    tt, xx = tables[int(v[0])]
-                    if probe < tt[0]:
-                        poly[0] += xx[0]
-                    elif probe >= tt[-1]:
-                        poly[0] += xx[-1]
-                    else:
-                        k = int(np.searchsorted(tt, probe, side="right")) - 1
-                        slope = (xx[k + 1] - xx[k]) / (tt[k + 1] - tt[k])
-                        poly[0] += xx[k] + slope * (o - tt[k])
-                        poly[1] += slope
-            if len(trig) > MAX_SINUSOIDS:
-                raise InputError(
-                    f"The road has {len(trig)} sinusoidal terms active at t = {probe:g} s; "
-                    f"at most {MAX_SINUSOIDS} may overlap."
-                )
-            rows[i, 1:5] = poly
-            for j, (a, w, ph) in enumerate(trig):
-                rows[i, 5 + 3 * j: 8 + 3 * j] = (a, w, ph)
-        return rows.ravel()
 
     def displacement(self, t) -> np.ndarray:
         """Road displacement ``x_r`` (m) at times ``t`` (s)."""
@@ -146,8 +92,8 @@ class Road:
         return self._eval(t)[1]
 
     def _eval(self, t):
-        t = np.atleast_1d(np.asarray(t, dtype=float)).ravel()
-        return _k.road_eval_many(self._packed, self._breakpoints, t)
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        return _k.road_eval_many(self._packed, t.ravel())
 
 
 def cosine_bumps(bumps, name: str = "cosine-bumps") -> Road:
@@ -169,7 +115,7 @@ def cosine_bumps(bumps, name: str = "cosine-bumps") -> Road:
         t1 = real(f"bumps[{i}].end", t1)
         if not t1 > t0:
             raise InputError(f"The parameter 'bumps[{i}].end' must be greater than its start ({t1:g} <= {t0:g}).")
-        terms.append((COS_BUMP, t0, t1, real(f"bumps[{i}].amplitude", a)))
+        terms.append((_k.COS_BUMP, t0, t1, real(f"bumps[{i}].amplitude", a)))
     if not terms:
         raise InputError("The parameter 'bumps' needs at least one bump.")
     return Road(tuple(terms), name=name)
@@ -190,7 +136,7 @@ def adams_step(t0: float, h0: float, t1: float, h1: float) -> Road:
     t1 = real("t1", t1)
     if not t1 > t0:
         raise InputError(f"The parameter 't1' must be greater than 't0' ({t1:g} <= {t0:g}).")
-    return Road(((STEP, t0, real("h0", h0), t1, real("h1", h1)),), name="step-fn")
+    return Road(((_k.STEP, t0, real("h0", h0), t1, real("h1", h1)),), name="step-fn")
 
 
 def adams_step_bump() -> Road:
@@ -210,7 +156,7 @@ def adams_step_bump() -> Road:
 
 def step(t0: float, height: float) -> Road:
     """Heaviside step of ``height`` (m) at ``t0`` (s)."""
-    return Road(((HEAVISIDE, non_negative("t0", t0), real("height", height)),), name="step")
+    return Road(((_k.HEAVISIDE, non_negative("t0", t0), real("height", height)),), name="step")
 
 
 def sine(amplitude: float, frequency: float, phase: float = 0.0, t_start: float = 0.0,
@@ -234,7 +180,7 @@ def sine(amplitude: float, frequency: float, phase: float = 0.0, t_start: float 
     t_stop = float(t_stop)
     if not t_stop > t_start:
         raise InputError(f"The parameter 't_stop' must be greater than 't_start' ({t_stop:g} <= {t_start:g}).")
-    return Road(((SINE, a, f, real("phase", phase), t_start, t_stop),), name="sine")
+    return Road(((_k.SINE, a, f, real("phase", phase), t_start, t_stop),), name="sine")
 
 
 def sampled(t, x, name: str = "sampled") -> Road:
@@ -243,7 +189,7 @@ def sampled(t, x, name: str = "sampled") -> Road:
     x = finite_array("x", x, 1, 2)
     if x.size != t.size:
         raise InputError(f"The parameter 'x' must have as many entries as 't' ({x.size} vs {t.size}).")
-    return Road(((TABLE, 0.0),), tables=((tuple(t), tuple(x)),), name=name)
+    return Road(((_k.TABLE, 0.0),), tables=((tuple(t), tuple(x)),), name=name)
 
 
 #: names accepted by the CLI and scenario files

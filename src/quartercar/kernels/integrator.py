@@ -87,10 +87,11 @@ MAX_STEPS = 50_000_000
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy):
+def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
     """Eq. 6-7 right-hand side; returns ``(damper force, tyre force, x_r)``.
 
-    ``iv`` is the road interval (see :mod:`.roads`). ``seg >= 0`` evaluates
+    ``ts`` (the start time of the step) selects the road interval (see
+    :mod:`.roads`). ``seg >= 0`` evaluates
     the law in that segment; ``seg = -(j+1)`` is a sliding mode on edge
     ``j``: the force that keeps ``v' = 0``.
     """
@@ -101,7 +102,7 @@ def rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy):
     ct = car[4]
     ims = car[5]  # 1/m_s and 1/m_u, precomputed by integrate()
     imu = car[6]
-    xr, xrd = road_eval(rp, iv, t)
+    xr, xrd = road_eval(rp, t, ts)
     d = y[0] - y[2]
     tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
     if seg >= 0:
@@ -117,13 +118,13 @@ def rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs_call(t, iv, y, car, grav, kind, lp, seg, rp, dy):
+def rhs_call(t, ts, y, car, grav, kind, lp, seg, rp, dy):
     """:func:`rhs` as a real call, for rare paths (keeps the compiled kernel small)."""
-    return rhs(t, iv, y, car, grav, kind, lp, seg, rp, dy)
+    return rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy)
 
 
 @njit(cache=True, error_model="numpy")
-def _event_values(t, iv, y, car, grav, kind, lp, seg, rp, work):
+def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
     """Signed distances to leaving ``seg``: leave down if ``g_lo < 0``, up if ``g_hi > 0``."""
     if seg >= 0:
         s = law_switch_var(kind, lp, y)
@@ -131,7 +132,7 @@ def _event_values(t, iv, y, car, grav, kind, lp, seg, rp, work):
         # the upper edge belongs to the next segment
         return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
     j = -seg - 1
-    f, _, _ = rhs_call(t, iv, y, car, grav, kind, lp, seg, rp, work)
+    f, _, _ = rhs_call(t, ts, y, car, grav, kind, lp, seg, rp, work)
     fa = law_force(kind, lp, j, y)
     fb = law_force(kind, lp, j + 1, y)
     return f - min(fa, fb), f - max(fa, fb)
@@ -145,16 +146,16 @@ def _dense(theta, y0, r2, r3, r4, r5, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _settle_segment(t, iv, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work):
+def _settle_segment(t, ts, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, work):
     """Segment to continue in after reaching edge ``edge`` from ``seg_from``
     heading to ``seg_to``: ``seg_to`` if the flow there leaves the edge,
     a sliding mode if both sides push onto the edge, else stay (grazing)."""
     up = seg_to > seg_from
-    rhs_call(t, iv, y, car, grav, kind, lp, seg_to, rp, work)
+    rhs_call(t, ts, y, car, grav, kind, lp, seg_to, rp, work)
     sdot_to = work[1] - work[3]
     if sdot_to == 0.0 or (sdot_to > 0.0) == up or not law_can_slide(kind):
         return seg_to
-    rhs_call(t, iv, y, car, grav, kind, lp, seg_from, rp, work)
+    rhs_call(t, ts, y, car, grav, kind, lp, seg_from, rp, work)
     sdot_from = work[1] - work[3]
     if sdot_from != 0.0 and (sdot_from > 0.0) == up:
         return -(edge + 1)  # both sides push onto the edge: slide
@@ -221,9 +222,9 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     seg = law_segment_of(kind, lp, law_switch_var(kind, lp, y))
     lo, _ = law_edges(kind, lp, seg)
     if law_switch_var(kind, lp, y) == lo and seg > 0:
-        rhs_call(t, ib, y, car, grav, kind, lp, seg, rp, work)
+        rhs_call(t, t, y, car, grav, kind, lp, seg, rp, work)
         if work[1] - work[3] < 0.0:
-            seg = _settle_segment(t, ib, y, car, grav, kind, lp, seg, seg - 1, seg - 1, rp, work)
+            seg = _settle_segment(t, t, y, car, grav, kind, lp, seg, seg - 1, seg - 1, rp, work)
     nseg = law_nseg(kind, lp)
 
     adaptive = hfixed <= 0.0
@@ -256,7 +257,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             hs = t_lim - t
             hit = True
         t1 = t_lim if hit else t + hs
-        iv = ib  # road interval of this step
+        ts = t  # the road formula of the interval this step starts in
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
         for st in range(0 if need_k1 else 1, 7):
@@ -266,7 +267,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
                     acc_i += _A[st, j] * k[j, i]
                 yt[i] = y[i] + hs * acc_i
             tst = t1 if st >= 5 else t + _C[st] * hs
-            rhs(tst, iv, yt, car, grav, kind, lp, seg, rp, k[st])
+            rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
         need_k1 = False
         for i in range(ny):
             y1[i] = yt[i]
@@ -306,8 +307,8 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
 
         # did the switching variable leave the segment during the step?
         if nseg > 1 and not located:
-            g0lo, g0hi = _event_values(t, iv, y, car, grav, kind, lp, seg, rp, work)
-            glo, ghi = _event_values(t1, iv, y1, car, grav, kind, lp, seg, rp, work)
+            g0lo, g0hi = _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work)
+            glo, ghi = _event_values(t1, ts, y1, car, grav, kind, lp, seg, rp, work)
             down = glo < 0.0
             if down or ghi > 0.0:
                 # phi > 0 once the edge is crossed; Illinois root finding on theta
@@ -323,7 +324,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
                     for _it in range(80):
                         theta = b_ - fb * (b_ - a_) / (fb - fa)
                         _dense(theta, y, r2, r3, r4, r5, yt)
-                        gl, gh = _event_values(t + theta * hs, iv, yt, car, grav, kind, lp, seg, rp, work)
+                        gl, gh = _event_values(t + theta * hs, ts, yt, car, grav, kind, lp, seg, rp, work)
                         fm = sgn * (gl if down else gh)
                         if fm > 0.0:
                             b_ = theta
@@ -351,7 +352,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
                     # switch in place, no step
                     n_inplace += 1
                     if seg >= 0:
-                        seg = _settle_segment(t, ib, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
+                        seg = _settle_segment(t, t, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
                     else:
                         seg = seg_next
                     need_k1 = True
@@ -375,7 +376,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
                 k_out += 1
                 continue
             _dense(theta, y, r2, r3, r4, r5, yt)
-            f, tyre, xr = rhs(tg, iv, yt, car, grav, kind, lp, seg, rp, work)
+            f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, lp, seg, rp, work)
             if store:
                 kk = k_out - k0
                 out[0, kk] = tg
@@ -433,7 +434,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             h_loc = 0.0
             h = h_after if adaptive else hfixed
             if seg >= 0:
-                seg = _settle_segment(t, ib, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
+                seg = _settle_segment(t, t, y, car, grav, kind, lp, seg, seg_next, edge_next, rp, work)
             else:
                 seg = seg_next
             need_k1 = True

@@ -1,18 +1,19 @@
-"""Compiled road evaluation: x_r(t) and x_r'(t) from a piecewise table.
+"""Compiled road evaluation: x_r(t) and x_r'(t) from a packed term list (a short loop over
+terms measured faster than a per-interval polynomial table).
 
-Every road of :mod:`quartercar.roads` is packed (in Python, once) into one
-row per interval between its breakpoints ``tb`` (interval ``i`` is
-``tb[i-1] <= t < tb[i]``, interval 0 extends to -inf, the last to +inf)::
+Packed layout (see :mod:`quartercar.roads`)::
 
-    row = [origin, c0, c1, c2, c3, A1, w1, p1, A2, w2, p2]
-    x_r = c0 + c1 tau + c2 tau^2 + c3 tau^3 + A1 cos(w1 tau + p1) + A2 cos(w2 tau + p2)
-    tau = t - origin
+    rp = [n_terms, (kind, a, b, c, d, e) * n_terms, table data...]
 
-Cosine bumps, sines, Adams STEP cubics, steps and sampled tables all take
-this form. The integrator never lets a step cross a breakpoint and passes the
-interval index of the step, so evaluation is O(1), branch-light, and every
-stage of a step uses the formula of one interval (a jump or kink of the road
-is never smeared over a step).
+Kinds: 0 cosine bump (t0, t1, amp); 1 Adams STEP (t0, h0, t1, h1);
+2 Heaviside step (t0, height); 3 sine (amp, freq_hz, phase_rad, t_start,
+t_stop); 4 sampled table, linear (offset, n) with t at rp[offset:offset+n] and
+x at rp[offset+n:offset+2n].
+
+``ts`` selects the interval between road breakpoints: the kernel never lets a
+step cross a breakpoint and evaluates every stage of a step with the formula
+of the interval the step starts in, so a jump or kink of the road is never
+smeared over a step. For plain evaluation pass ``ts = t``.
 """
 
 from __future__ import annotations
@@ -22,38 +23,74 @@ import math
 import numpy as np
 from numba import njit
 
-ROW = 11
+TERM_WIDTH = 6
+COS_BUMP, STEP, HEAVISIDE, SINE, TABLE = 0, 1, 2, 3, 4
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def road_eval(rp, iv, t):
-    """Return ``(x_r, x_r')`` (m, m/s) at time ``t`` (s) in interval ``iv``."""
-    b = iv * ROW
-    tau = t - rp[b]
-    c1 = rp[b + 2]
-    c2 = rp[b + 3]
-    c3 = rp[b + 4]
-    x = rp[b + 1] + tau * (c1 + tau * (c2 + tau * c3))
-    xd = c1 + tau * (2.0 * c2 + 3.0 * c3 * tau)
-    a1 = rp[b + 5]
-    if a1 != 0.0:
-        arg = rp[b + 6] * tau + rp[b + 7]
-        x += a1 * math.cos(arg)
-        xd -= a1 * rp[b + 6] * math.sin(arg)
-    a2 = rp[b + 8]
-    if a2 != 0.0:
-        arg = rp[b + 9] * tau + rp[b + 10]
-        x += a2 * math.cos(arg)
-        xd -= a2 * rp[b + 9] * math.sin(arg)
+def road_eval(rp, t, ts):
+    """Return ``(x_r, x_r')`` at time ``t`` (s), with the interval chosen by ``ts``."""
+    n = int(rp[0])
+    x = 0.0
+    xd = 0.0
+    for i in range(n):
+        j = 1 + TERM_WIDTH * i
+        kind = int(rp[j])
+        a = rp[j + 1]
+        b = rp[j + 2]
+        c = rp[j + 3]
+        if kind == COS_BUMP:
+            if a <= ts < b:
+                w = 2.0 * math.pi / (b - a)
+                x += 0.5 * c * (1.0 - math.cos(w * (t - a)))
+                xd += 0.5 * c * w * math.sin(w * (t - a))
+        elif kind == STEP:
+            d = rp[j + 4]
+            if ts < a:
+                x += b
+            elif ts >= c:
+                x += d
+            else:
+                u = (t - a) / (c - a)
+                x += b + (d - b) * u * u * (3.0 - 2.0 * u)
+                xd += (d - b) * 6.0 * u * (1.0 - u) / (c - a)
+        elif kind == HEAVISIDE:
+            if ts >= a:
+                x += b
+        elif kind == SINE:
+            if rp[j + 4] <= ts < rp[j + 5]:
+                w = 2.0 * math.pi * b
+                arg = w * (t - rp[j + 4]) + c
+                x += a * math.sin(arg)
+                xd += a * w * math.cos(arg)
+        else:  # TABLE
+            off = int(a)
+            m = int(b)
+            if ts < rp[off]:
+                x += rp[off + m]
+            elif ts >= rp[off + m - 1]:
+                x += rp[off + 2 * m - 1]
+            else:
+                lo = 0
+                hi = m - 1
+                while hi - lo > 1:  # bisection: rp[off+lo] <= ts < rp[off+hi]
+                    mid = (lo + hi) // 2
+                    if rp[off + mid] <= ts:
+                        lo = mid
+                    else:
+                        hi = mid
+                t0 = rp[off + lo]
+                slope = (rp[off + m + hi] - rp[off + m + lo]) / (rp[off + hi] - t0)
+                x += rp[off + m + lo] + slope * (t - t0)
+                xd += slope
     return x, xd
 
 
 @njit(cache=True, error_model="numpy")
-def road_eval_many(rp, tb, t):
-    """Vectorised :func:`road_eval` (right-continuous at breakpoints)."""
+def road_eval_many(rp, t):
+    """Vectorised :func:`road_eval` (right-continuous) for plotting and checks."""
     x = np.empty(t.size)
     xd = np.empty(t.size)
-    iv = np.searchsorted(tb, t, side="right")
     for i in range(t.size):
-        x[i], xd[i] = road_eval(rp, iv[i], t[i])
+        x[i], xd[i] = road_eval(rp, t[i], t[i])
     return x, xd
