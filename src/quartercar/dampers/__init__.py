@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from .base import Damper, MemorylessDamper
+from .hysteresis import BoucWen, HysteresisTable, Maxwell
 from .linear import Linear
 from .lookup import Lookup
 from .piecewise import Piecewise
@@ -22,6 +23,9 @@ TYPES: dict[str, type] = {
     "piecewise": Piecewise,
     "polynomial": Polynomial,
     "lookup": Lookup,
+    "maxwell": Maxwell,
+    "bouc-wen": BoucWen,
+    "hysteresis-table": HysteresisTable,
 }
 
 
@@ -38,4 +42,4 @@ def from_dict(spec: dict) -> Damper:
         raise InputError(f"The damper table of type {name!r} is missing the key {e.args[0]!r}.") from None
 
 
-__all__ = ["Damper", "MemorylessDamper", "Linear", "Piecewise", "Polynomial", "Lookup", "TYPES", "from_dict"]
+__all__ = ["Damper", "MemorylessDamper", "Linear", "Piecewise", "Polynomial", "Lookup", "Maxwell", "BoucWen", "HysteresisTable", "TYPES", "from_dict"]

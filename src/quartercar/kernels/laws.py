@@ -5,14 +5,33 @@ law's switching variable (for memoryless laws, the damper velocity
 ``v = x_s' - x_u'``) in which the force is a smooth function of the state.
 The integrator keeps each Runge-Kutta step inside one segment and locates the
 crossing of a segment edge on the dense output (see :mod:`.integrator`).
+The state is ``y = [x_s, x_s', x_u, x_u', z...]``; the damper displacement is
+the suspension deflection ``d = y[0] - y[2]`` and its velocity ``v = y[1] - y[3]``.
 
 Kind 0 (``KIND_SEGMENTS``, all memoryless laws of :mod:`quartercar.dampers`)::
 
     p = [n, d, b_1..b_{n-1}, (v0_i, C_i0..C_id) for i in 0..n-1]
     f = sum_k C_ik (v - v0_i)^k   for b_i <= v < b_{i+1}   (b_0 = -inf, b_n = inf)
 
-To add a law with internal state: give it a new kind, a force, a state
-derivative (``law_state_rhs``), and segments (a single segment if smooth).
+Kind 1 (``KIND_TABLE2D``, :class:`quartercar.dampers.HysteresisTable`), no state::
+
+    p = [nx, nv, x_0..x_{nx-1}, v_0..v_{nv-1}, F_00, F_01, .. (row-major, x major)]
+    f = bilinear interpolation of F over (d, v); d held at the table's ends,
+        v extrapolated linearly from the end cells
+
+Kind 2 (``KIND_MAXWELL``, :class:`quartercar.dampers.Maxwell`), one state ``z``
+(velocity of the damping element, m/s)::
+
+    p = [k_h, d, a_0..a_d]
+    f = g(z) = sum_i a_i z^i,   z' = k_h (v - z) / g'(z)
+
+Kind 3 (``KIND_BOUCWEN``, :class:`quartercar.dampers.BoucWen`), one state ``z`` (m)::
+
+    p = [alpha, A, beta, gamma, n, d, a_0..a_d]
+    f = g(v) + alpha z,   z' = A v - beta |v| |z|^(n-1) z - gamma v |z|^n
+
+Laws with internal state are smooth (a single segment). To add a law: give it
+a new kind, a force, a state derivative (``law_state_rhs``) and its segments.
 """
 
 from __future__ import annotations
@@ -21,12 +40,17 @@ import numpy as np
 from numba import njit
 
 KIND_SEGMENTS = 0
+KIND_TABLE2D = 1
+KIND_MAXWELL = 2
+KIND_BOUCWEN = 3
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def law_nseg(kind, p):
     """Number of segments of the law."""
-    return int(p[0])
+    if kind == KIND_SEGMENTS:
+        return int(p[0])
+    return 1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -45,6 +69,8 @@ def law_can_slide(kind):
 @njit(cache=True, error_model="numpy", inline="always")
 def law_edges(kind, p, seg):
     """Lower and upper edge of segment ``seg`` in the switching variable."""
+    if kind != KIND_SEGMENTS:
+        return -np.inf, np.inf
     n = int(p[0])
     lo = -np.inf if seg == 0 else p[2 + seg - 1]
     hi = np.inf if seg == n - 1 else p[2 + seg]
@@ -54,6 +80,8 @@ def law_edges(kind, p, seg):
 @njit(cache=True, error_model="numpy", inline="always")
 def law_segment_of(kind, p, s):
     """Segment holding switching value ``s`` (edges belong to the upper segment)."""
+    if kind != KIND_SEGMENTS:
+        return 0
     n = int(p[0])
     lo = 0
     hi = n - 1
@@ -66,9 +94,93 @@ def law_segment_of(kind, p, s):
     return lo
 
 
+@njit(cache=True, error_model="numpy")
+def _poly(p, base, d, x):
+    """``sum_k p[base + k] x^k`` (Horner)."""
+    f = 0.0
+    for k in range(d, -1, -1):
+        f = f * x + p[base + k]
+    return f
+
+
+@njit(cache=True, error_model="numpy")
+def _poly_deriv(p, base, d, x):
+    """Derivative of :func:`_poly` with respect to ``x``."""
+    g = 0.0
+    for k in range(d, 0, -1):
+        g = g * x + k * p[base + k]
+    return g
+
+
+@njit(cache=True, error_model="numpy")
+def _cell(p, off, n, s):
+    """Index ``i`` in ``[0, n-2]`` of the grid cell ``p[off+i] <= s < p[off+i+1]``
+    (clamped to the end cells)."""
+    lo = 0
+    hi = n - 2
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if p[off + mid] <= s:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+@njit(cache=True, error_model="numpy")
+def _table2d(p, d, v):
+    """Bilinear ``F(d, v)`` of a kind-1 table (``d`` clamped, ``v`` extrapolated)."""
+    nx = int(p[0])
+    nv = int(p[1])
+    ox = 2
+    ov = 2 + nx
+    of = 2 + nx + nv
+    if d < p[ox]:
+        d = p[ox]
+    elif d > p[ox + nx - 1]:
+        d = p[ox + nx - 1]
+    i = _cell(p, ox, nx, d)
+    j = _cell(p, ov, nv, v)
+    tx = (d - p[ox + i]) / (p[ox + i + 1] - p[ox + i])
+    tv = (v - p[ov + j]) / (p[ov + j + 1] - p[ov + j])
+    f00 = p[of + i * nv + j]
+    f01 = p[of + i * nv + j + 1]
+    f10 = p[of + (i + 1) * nv + j]
+    f11 = p[of + (i + 1) * nv + j + 1]
+    return (1.0 - tx) * ((1.0 - tv) * f00 + tv * f01) + tx * ((1.0 - tv) * f10 + tv * f11)
+
+
+@njit(cache=True, error_model="numpy")
+def _other_force(kind, p, y):
+    """Force of the laws other than kind 0 (a plain call keeps the kind-0 path lean)."""
+    if kind == KIND_MAXWELL:
+        return _poly(p, 2, int(p[1]), y[4])
+    if kind == KIND_BOUCWEN:
+        return _poly(p, 6, int(p[5]), y[1] - y[3]) + p[0] * y[4]
+    if kind == KIND_TABLE2D:
+        return _table2d(p, y[0] - y[2], y[1] - y[3])
+    return np.nan
+
+
+@njit(cache=True, error_model="numpy")
+def _other_state_rhs(kind, p, y, dy):
+    if kind == KIND_MAXWELL:
+        # series spring k_h and dashpot g carry the same force: F' = k_h (v - z) = g'(z) z'
+        gp = _poly_deriv(p, 2, int(p[1]), y[4])
+        dy[4] = p[0] * ((y[1] - y[3]) - y[4]) / gp
+    elif kind == KIND_BOUCWEN:
+        v = y[1] - y[3]
+        z = y[4]
+        az = abs(z)
+        zn1 = 1.0 if p[4] == 1.0 else az ** (p[4] - 1.0)
+        dy[4] = p[1] * v - p[2] * abs(v) * zn1 * z - p[3] * v * zn1 * az
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def law_force(kind, p, seg, y):
     """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
+    if kind != KIND_SEGMENTS:
+        return _other_force(kind, p, y)
     n = int(p[0])
     d = int(p[1])
     base = 2 + (n - 1) + seg * (d + 2)
@@ -82,4 +194,6 @@ def law_force(kind, p, seg, y):
 @njit(cache=True, error_model="numpy", inline="always")
 def law_state_rhs(kind, p, seg, y, f, dy):
     """Write the derivatives of the law's internal states into ``dy[4:]``."""
+    if kind >= KIND_MAXWELL:
+        _other_state_rhs(kind, p, y, dy)
     return
