@@ -108,7 +108,7 @@ class Maxwell(Damper):
         return cls(d["backbone"], d["k_h"])
 
     def __repr__(self) -> str:
-        return f"Maxwell(backbone={list(self.backbone)}, k_h={self.k_h:g})"
+        return f"Maxwell(backbone={[float(a) for a in self.backbone]}, k_h={self.k_h:g})"
 
 
 class BoucWen(Damper):
@@ -181,7 +181,7 @@ class BoucWen(Damper):
         return cls(d["backbone"], d["alpha"], d["beta"], d["gamma"], d.get("n", 1.0), d.get("A", 1.0))
 
     def __repr__(self) -> str:
-        return (f"BoucWen(backbone={list(self.backbone)}, alpha={self.alpha:g}, beta={self.beta:g}, "
+        return (f"BoucWen(backbone={[float(a) for a in self.backbone]}, alpha={self.alpha:g}, beta={self.beta:g}, "
                 f"gamma={self.gamma:g}, n={self.n:g}, A={self.A:g})")
 
 
