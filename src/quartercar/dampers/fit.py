@@ -80,8 +80,12 @@ class FitResult:
         """Human-readable lines (parameters, R^2, RMSE, max error)."""
         lines = [f"model: {self.model}  ({self.velocity.size} points)"]
         for k, v in self.parameters.items():
-            val = ", ".join(f"{x:.6g}" for x in v) if isinstance(v, (list, tuple)) else (
-                f"{v:.6g}" if isinstance(v, float) else str(v))
+            if isinstance(v, (list, tuple)) and len(v) > 8:
+                val = f"{len(v)} values, {v[0]:.6g} ... {v[-1]:.6g}"
+            elif isinstance(v, (list, tuple)):
+                val = ", ".join(f"{x:.6g}" for x in v)
+            else:
+                val = f"{v:.6g}" if isinstance(v, float) else str(v)
             lines.append(f"  {k}: {val}")
         for k, v in self.notes.items():
             lines.append(f"  {k}: {v}")
