@@ -16,6 +16,7 @@ from . import dampers, metrics, roads
 from .errors import InputError, SimulationError
 from .simulate import RESULT_NAMES, SimulationResult, SolverOptions, simulate
 from .vehicle import QuarterCar
+from . import dyno  # noqa: E402  (virtual damper test rig)
 
 __version__ = "0.1.0"
 
@@ -30,4 +31,5 @@ __all__ = [
     "RESULT_NAMES",
     "InputError",
     "SimulationError",
+    "dyno",
 ]

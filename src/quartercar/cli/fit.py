@@ -110,6 +110,9 @@ def run(a: argparse.Namespace) -> int:
                 raise InputError("The parameter '--grid' must be two integers: displacement,velocity nodes.")
             res = _id.table_from_loops(data, int(grid[0]), int(grid[1]))
     if a.plot is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
         ax = res.plot()
         save_figure((ax[0] if hasattr(ax, "__len__") else ax).figure, a.plot)
     if a.save is not None:
