@@ -150,7 +150,7 @@ def _table2d(p, d, v):
     return (1.0 - tx) * ((1.0 - tv) * f00 + tv * f01) + tx * ((1.0 - tv) * f10 + tv * f11)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _other_force(kind, p, y):
     """Force of the laws other than kind 0 (a plain call keeps the kind-0 path lean)."""
     if kind == KIND_MAXWELL:
@@ -162,7 +162,7 @@ def _other_force(kind, p, y):
     return np.nan
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _other_state_rhs(kind, p, y, dy):
     if kind == KIND_MAXWELL:
         # series spring k_h and dashpot g carry the same force: F' = k_h (v - z) = g'(z) z'
@@ -179,16 +179,16 @@ def _other_state_rhs(kind, p, y, dy):
 @njit(cache=True, error_model="numpy", inline="always")
 def law_force(kind, p, seg, y):
     """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
-    if kind != KIND_SEGMENTS:
-        return _other_force(kind, p, y)
-    n = int(p[0])
-    d = int(p[1])
-    base = 2 + (n - 1) + seg * (d + 2)
-    x = (y[1] - y[3]) - p[base]
-    f = 0.0
-    for k in range(d, -1, -1):
-        f = f * x + p[base + 1 + k]
-    return f
+    if kind == KIND_SEGMENTS:
+        n = int(p[0])
+        d = int(p[1])
+        base = 2 + (n - 1) + seg * (d + 2)
+        x = (y[1] - y[3]) - p[base]
+        f = 0.0
+        for k in range(d, -1, -1):
+            f = f * x + p[base + 1 + k]
+        return f
+    return _other_force(kind, p, y)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
