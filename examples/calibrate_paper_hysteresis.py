@@ -49,7 +49,11 @@ def best_window(sc, table3, step=0.05):
 
 
 def main() -> None:
-    table3 = tomllib.loads(TABLES.read_text())["table3"]
+    import argparse
+
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--tables", type=Path, default=TABLES, help="the paper's tables as TOML (%(default)s)")
+    table3 = tomllib.loads(ap.parse_args().tables.read_text())["table3"]
     targets = {k: table3["hysteresis"][k] for k in METRICS}
     sc = load(builtin("paper"))
     cost, window = best_window(sc, table3, step=0.25)
@@ -64,6 +68,11 @@ def main() -> None:
     print(f"Maxwell: k_h = {10 ** mx.parameters['log10_k_h']:.6g} N/m, rms residual {mx.rms_residual:.4f}, "
           f"nfev {mx.nfev}")
     print(mx.to_frame().to_string(index=False))
+    print("k_h profile (identifiability): k_h N/m -> rms residual")
+    for k_h in (3e4, 1e5, 2e5, 4e5, 8e5, 1.5e6, 5e6):
+        m = qc.simulate(sc.car, dampers.Maxwell(poly, k_h), sc.road, **sim).metrics(window=window)
+        r = np.array([m[k] / targets[k] - 1 for k in METRICS])
+        print(f"  {k_h:10.4g}  {np.sqrt(np.mean(r ** 2)):.4f}")
 
     bw = calibrate(lambda log10_alpha, log10_zmax, ratio: (
         sc.car, dampers.BoucWen(poly, 10.0 ** log10_alpha, (1 - ratio) / 2 / 10.0 ** log10_zmax,

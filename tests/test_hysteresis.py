@@ -185,3 +185,40 @@ def test_paper_scenario_has_calibrated_hysteresis():
     m = sc.run("hysteresis").metrics(window=(0.5, 3.5))
     for k, target in table.items():
         assert abs(m[k] / target - 1) < 0.03, k
+
+
+@pytest.fixture
+def cli(capsys):
+    from quartercar.cli import main
+
+    def run(*args):
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return code, out, err
+
+    return run
+
+
+def test_cli_fit_loops_and_simulate(tmp_path, cli):
+    law_file = tmp_path / "bw.json"
+    code, out, err = cli("fit", DATA + "synthetic_loops_bouc_wen.csv", "--model", "bouc-wen", "--json",
+                         "--save", law_file)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["model"] == "bouc-wen" and d["r2"] > 0.999
+    code, out, err = cli("simulate", "--damper-file", law_file, "--t-end", "1", "--out", tmp_path / "r.csv")
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("text, msg", [
+    ("t,x,force\n" + "".join(f"{i * 0.01},{i},{i}\n" for i in range(10)), "missing: displacement"),
+    ("t,displacement,force\n0,0,0\n0.01,0.001,x\n", "line 3"),
+    ("t,displacement,force\n" + "".join(f"{i * 0.01},{i},{i}\n" for i in range(5)), "at least 8 samples"),
+])
+def test_cli_fit_loops_bad_input(tmp_path, cli, text, msg):
+    data = tmp_path / "loops.csv"
+    data.write_text(text)
+    code, out, err = cli("fit", data, "--model", "maxwell", "--save", tmp_path / "law.json")
+    assert code == 2 and msg in err and len(err.strip().splitlines()) == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loops.csv"]
