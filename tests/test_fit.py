@@ -174,3 +174,14 @@ def test_cli_bad_input(tmp_path, text, args, msg, cli):
 def test_cli_missing_file(tmp_path, cli):
     r = cli("fit", str(tmp_path / "none.csv"), "--model", "linear")
     assert r.returncode == 2 and "Cannot read" in r.stderr
+
+
+def test_piecewise_three_bands_exact_recovery():
+    law = dampers.Piecewise((3000.0, 1500.0, 800.0), (1600.0, 900.0, 400.0), (0.15, 0.5), (0.1, 0.4),
+                            form="continuous")
+    v = np.linspace(-1, 1, 801)
+    r = fit.fit_piecewise(v, law.force(v), form="continuous", bands=3)
+    assert np.allclose(r.law.rebound, law.rebound, rtol=1e-5)
+    assert np.allclose(r.law.compression, law.compression, rtol=1e-5)
+    assert np.allclose(r.law.rebound_breakpoints, [0.15, 0.5], atol=1e-6)
+    assert np.allclose(r.law.compression_breakpoints, [0.1, 0.4], atol=1e-6)

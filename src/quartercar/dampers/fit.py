@@ -213,6 +213,9 @@ def _optimise_edges(s: np.ndarray, g: np.ndarray, nb: int, form: str, stroke: st
         b = np.sort(np.abs(b))
         if np.any(np.diff(b) <= 0) or b[0] <= 0:
             return np.inf
+        counts = np.diff(np.searchsorted(np.sort(s), np.concatenate([[0.0], b, [np.inf]])))
+        if np.any(counts < min_pts):  # every band keeps data, or its coefficient is arbitrary
+            return np.inf
         return _stroke_fit(s, g, b, form)[1]
 
     r = optimize.minimize(cost, x0, method="Nelder-Mead", options={"xatol": 1e-6, "fatol": 1e-9, "maxiter": 4000})
