@@ -10,17 +10,14 @@ published hysteresis response (Table 3), keeping the paper's polynomial law
 * Bouc-Wen: Eq. 5 plus ``alpha z`` (unknowns ``alpha``, ``beta``, ``gamma``; n = 1).
 
 Table 3 does not say over which window its RMS values were taken. The window
-used here is the one on a 0.25 s grid that best reproduces the published RMS
-values of the linear, piecewise and polynomial models (simulated here); the
-peaks do not depend on it. Run from the repository root:
+used here is the one ``quartercar paper`` uses (``studies.paper.scan_rms_windows``:
+the window on a 10 ms grid that best reproduces the published RMS values of the
+linear, piecewise and polynomial models); the peaks do not depend on it.
+Run from the repository root:
 ``PYTHONPATH=src python examples/calibrate_paper_hysteresis.py``.
 """
 
 from __future__ import annotations
-
-import itertools
-import tomllib
-from pathlib import Path
 
 import numpy as np
 
@@ -28,35 +25,23 @@ import quartercar as qc
 from quartercar import dampers
 from quartercar.calibrate import calibrate
 from quartercar.scenario import builtin, load
+from quartercar.studies.paper import published_tables, scan_rms_windows
 
-TABLES = Path("/work/shared/reference/paper_tables.toml")
 METRICS = ("peak_body_acc", "rms_body_acc", "peak_body_disp", "rms_body_disp", "peak_susp_defl", "rms_susp_defl")
 
 
-def best_window(sc, table3, step=0.05):
+def study_window(sc, table3):
+    """The RMS window of ``quartercar paper`` (same scan, same models)."""
     runs = {m: sc.run(m) for m in ("linear", "piecewise", "polynomial")}
-    grid = np.round(np.arange(0.0, sc.t_end + 1e-9, step), 10)
-    best = None
-    for t0, t1 in itertools.combinations(grid, 2):
-        if t1 - t0 < 0.5:
-            continue
-        err = [runs[m].metrics(window=(t0, t1))[q] / table3[m][q] - 1.0 for m in runs
-               for q in ("rms_body_acc", "rms_body_disp", "rms_susp_defl")]
-        c = float(np.sqrt(np.mean(np.square(err))))
-        if best is None or c < best[0]:
-            best = (c, (float(t0), float(t1)))
-    return best
+    w = scan_rms_windows(runs, table3)
+    return w.rms_rel_error, (w.t0, w.t1)
 
 
 def main() -> None:
-    import argparse
-
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--tables", type=Path, default=TABLES, help="the paper's tables as TOML (%(default)s)")
-    table3 = tomllib.loads(ap.parse_args().tables.read_text())["table3"]
+    table3 = published_tables()["table3"]
     targets = {k: table3["hysteresis"][k] for k in METRICS}
     sc = load(builtin("paper"))
-    cost, window = best_window(sc, table3, step=0.25)
+    cost, window = study_window(sc, table3)
     print(f"RMS window (best for linear/piecewise/polynomial vs Table 3): {window} s, rms rel. error {cost:.4f}")
     sim = {"t_end": sc.t_end, "dt_out": sc.dt_out, "initial": sc.initial}
     poly = dampers.Polynomial.paper()
