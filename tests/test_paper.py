@@ -100,9 +100,14 @@ def test_table_columns_and_rows(study):
 
 
 def test_hysteresis_column_empty_without_the_law_and_filled_with_it(study):
-    empty = study.table3[study.table3.model == "hysteresis"]
+    # the shipped scenario has a (calibrated) hysteresis law; a copy without it leaves the column empty
+    assert study.table3[study.table3.model == "hysteresis"].simulated.notna().all()
+    bare = _paper_dict()
+    del bare["dampers"]["hysteresis"]
+    st0 = paper.run_study(scenario.from_dict(bare), identify=False)
+    empty = st0.table3[st0.table3.model == "hysteresis"]
     assert empty.simulated.isna().all()
-    assert any("hysteresis" in n for n in study.notes)
+    assert any("hysteresis" in n for n in st0.notes)
     # any law named 'hysteresis' in the scenario fills the column, with no code change
     d = _paper_dict()
     d["dampers"]["hysteresis"] = {"type": "lookup", "velocity": [-2.0, 0.0, 2.0], "force": [-1500.0, 0.0, 3000.0]}
@@ -139,7 +144,7 @@ def test_cli_writes_everything(tmp_path, capsys):
         assert (out / name).stat().st_size > 0, name
     t3 = pd.read_csv(out / "table3.csv")
     assert list(t3.columns) == ["metric", "model", "published", "simulated", "rel_diff"]
-    assert t3[t3.model == "hysteresis"].simulated.isna().all()
+    assert t3[t3.model == "hysteresis"].simulated.notna().all()  # the scenario's calibrated hysteresis law
     assert (out / "fig1_damper_laws.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(out.glob("*.part"))
     report = (out / "report.md").read_text()
