@@ -749,7 +749,9 @@ def report_markdown(study: PaperStudy, figures: dict) -> str:
               "it has nothing to simulate. When a `[dampers.hysteresis]` table is added, its cells fill in.", ""]
     else:
         L += ["The paper's hysteresis values were computed in Adams (with the STEP road); here the hysteresis law "
-              "runs on the scenario road like the others.", ""]
+              "runs on the scenario road like the others. The shipped scenario's hysteresis law (a Maxwell "
+              "damper: Eq. 5 in series with a stiffness k_h) was *calibrated* to this very column "
+              "(examples/calibrate_paper_hysteresis.py), so its agreement here is a fit, not a prediction.", ""]
     others = [n for n in res if n not in TABLE3_MODELS]
     if others:
         L += ["Other dampers of the scenario (not in the paper):", "",
