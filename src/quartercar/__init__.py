@@ -18,6 +18,7 @@ from .calibrate import calibrate
 from .errors import InputError, SimulationError
 from .simulate import RESULT_NAMES, SimulationResult, SolverOptions, simulate
 from .vehicle import QuarterCar
+from . import dyno  # noqa: E402  (virtual damper test rig)
 
 __version__ = "0.1.0"
 
@@ -36,4 +37,5 @@ __all__ = [
     "RESULT_NAMES",
     "InputError",
     "SimulationError",
+    "dyno",
 ]
