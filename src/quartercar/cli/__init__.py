@@ -15,7 +15,7 @@ import sys
 from ..errors import InputError, SimulationError
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMANDS = ("simulate", "sweep")
+COMMANDS = ("simulate", "sweep", "optimise")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -82,7 +82,7 @@ _BASE_KEYS = {"scenario", "damper", "car", "road", "simulation", "dampers"}
 _SWEEP_KEYS = {"samples", "seed", "chunk_size", "window"}
 _PARAM_KEYS = {"values", "min", "max", "count", "log"}
 #: seconds to wait for a Dask scheduler before giving up
-CONNECT_TIMEOUT = 5.0
+CONNECT_TIMEOUT = 3.0
 
 
 # --------------------------------------------------------------------------- base scenario

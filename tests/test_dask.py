@@ -1,0 +1,87 @@
+"""Sweeps on a real Dask cluster on loopback: identical to local runs, bit for
+bit; an unreachable scheduler is a clear, fast error."""
+
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from quartercar.errors import InputError
+from quartercar.studies import sweep as sw
+
+distributed = pytest.importorskip("distributed")
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    c = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                 dashboard_address=None, silence_logs=40)
+    yield c
+    c.close()
+
+
+def _spec():
+    return sw.spec_from_dict({"base": {"scenario": "paper", "damper": "piecewise"},
+                              "sweep": {"samples": 24, "seed": 5, "chunk_size": 5},
+                              "parameters": {"k_s": {"min": 15e3, "max": 40e3}, "c_c2": {"min": 300.0, "max": 3000.0},
+                                             "m_s": {"values": [400.0, 476.0]}}})
+
+
+def test_dask_results_identical_to_local(tmp_path, cluster):
+    s = _spec()
+    local = sw.run_sweep(s, tmp_path / "local.csv", progress=False)
+    remote = sw.run_sweep(s, tmp_path / "dask.csv", scheduler=cluster.scheduler_address, progress=False)
+    assert len(local) == 48
+    a, b = local.to_numpy(dtype=float), remote.to_numpy(dtype=float)
+    assert a.tobytes() == b.tobytes()  # bit for bit
+    assert (tmp_path / "local.csv").read_bytes() == (tmp_path / "dask.csv").read_bytes()
+
+
+def test_cli_with_scheduler(tmp_path, cluster):
+    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    args = [sys.executable, "-m", "quartercar", "sweep", str(ROOT / "examples" / "sweep_linear.toml"),
+            "--samples", "12", "--no-progress"]
+    r1 = subprocess.run(args + ["--out", str(tmp_path / "a.parquet"), "--scheduler", cluster.scheduler_address],
+                        capture_output=True, text=True, env=env, timeout=300)
+    assert r1.returncode == 0, r1.stderr
+    r2 = subprocess.run(args + ["--out", str(tmp_path / "b.parquet")], capture_output=True, text=True, env=env,
+                        timeout=300)
+    assert r2.returncode == 0, r2.stderr
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "a.parquet"), pd.read_parquet(tmp_path / "b.parquet"),
+                                  check_exact=True)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_unreachable_scheduler_is_a_fast_clear_error(tmp_path):
+    addr = f"tcp://127.0.0.1:{_free_port()}"  # nothing listens there
+    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    out = tmp_path / "r.csv"
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-m", "quartercar", "sweep", str(ROOT / "examples" / "sweep_linear.toml"),
+                        "--samples", "4", "--out", str(out), "--scheduler", addr],
+                       capture_output=True, text=True, env=env, timeout=120)
+    elapsed = time.monotonic() - t0
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "'--scheduler'" in lines[0] and addr in lines[0], r.stderr
+    assert elapsed < sw.CONNECT_TIMEOUT + 15  # the connect timeout plus interpreter start-up
+    assert not out.exists() and not sw.chunk_dir(out).exists()
+
+
+def test_bad_scheduler_address():
+    with pytest.raises(InputError, match="'--scheduler' must be an address"):
+        sw.connect("localhost")

@@ -1,0 +1,127 @@
+"""Damper optimisation against a brute-force grid search; Pareto front against
+pairwise dominance; the optimise CLI and its plot."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import quartercar as qc
+from quartercar.errors import InputError
+from quartercar.studies import optimise as opt
+from quartercar.studies import sweep as sw
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_pareto_front_matches_pairwise_dominance():
+    rng = np.random.default_rng(3)
+    x = np.round(rng.uniform(0, 1, 400), 2)  # rounding makes ties
+    y = np.round(rng.uniform(0, 1, 400), 2)
+    x[5], y[5] = np.nan, 0.0
+    front = opt.pareto_front(x, y)
+    ok = np.isfinite(x) & np.isfinite(y)
+    expected = []
+    for i in np.nonzero(ok)[0]:
+        dominated = np.any(ok & (x <= x[i]) & (y <= y[i]) & ((x < x[i]) | (y < y[i])))
+        first_copy = not np.any(ok[:i] & (x[:i] == x[i]) & (y[:i] == y[i]))
+        if not dominated and first_copy:
+            expected.append(i)
+    assert sorted(front.tolist()) == expected
+    assert np.all(np.diff(x[front]) > 0) and np.all(np.diff(y[front]) < 0)
+
+
+def test_batch_evaluator_agrees_with_simulate_and_caches():
+    base = sw.Base.paper("linear")
+    ev = opt.BatchEvaluator(base, ["c_s", "k_s"])
+    x = np.array([[1500.0, 20000.0], [4000.0, 30000.0], [1500.0, 20000.0]])
+    m = ev(x)
+    assert ev.evaluations == 2 and ev.calls == 1
+    np.testing.assert_array_equal(m[0], m[2])
+    r = qc.simulate(qc.QuarterCar(476.0, 50.0, 30000.0, 220000.0), qc.dampers.Linear(4000.0), base.road).metrics()
+    j = opt.METRIC_COLUMNS.index("rms_body_acc")
+    assert m[1, j] == pytest.approx(r["rms_body_acc"], rel=1e-9)
+    ev(x[:2])
+    assert ev.evaluations == 2 and ev.calls == 1
+
+
+def test_constrained_optimum_matches_grid_search():
+    """Linear damper: less damping lowers the RMS body acceleration but raises the
+    suspension deflection, so the deflection limit is active; DE must find the
+    best feasible c_s of a fine grid (independent brute force)."""
+    base = sw.Base.paper("linear")
+    limit = 0.085  # m; the paper's c_s = 3500 gives 0.0759 m
+    grid = np.linspace(500.0, 6000.0, 221)
+    ev = opt.BatchEvaluator(base, ["c_s"])
+    m = ev(grid[:, None])
+    jo, jl = opt.METRIC_COLUMNS.index("rms_body_acc"), opt.METRIC_COLUMNS.index("peak_abs_susp_defl")
+    feas = m[:, jl] <= limit
+    assert feas.any() and not feas.all()  # the limit bites
+    best = np.argmin(np.where(feas, m[:, jo], np.inf))
+    res = opt.optimise(base, {"c_s": (500.0, 6000.0)}, "rms_body_acc", {"peak_abs_susp_defl": limit},
+                       seed=1, popsize=12, maxiter=40, tol=1e-6)
+    assert res.feasible and res.metrics["peak_abs_susp_defl"] <= limit
+    assert res.value <= m[best, jo] * (1 + 1e-9)
+    assert abs(res.x[0] - grid[best]) <= grid[1] - grid[0]
+    assert res.metrics["peak_abs_susp_defl"] == pytest.approx(limit, rel=2e-3)  # on the constraint
+    assert res.batch_calls <= 41  # one batch per generation (+ the initial population)
+    assert res.evaluations <= 12 * 41
+
+
+def test_unconstrained_polynomial_coefficient():
+    base = sw.Base.paper("polynomial")
+    res = opt.optimise(base, {"a1": (200.0, 3000.0)}, "peak_body_acc", seed=0, popsize=8, maxiter=15)
+    grid = np.linspace(200.0, 3000.0, 57)
+    m = opt.BatchEvaluator(base, ["a1"])(grid[:, None])[:, opt.METRIC_COLUMNS.index("peak_body_acc")]
+    assert res.value <= m.min() * (1 + 1e-9)
+
+
+def test_bad_optimise_inputs():
+    base = sw.Base.paper("linear")
+    with pytest.raises(InputError, match="'objective' must be a metric column"):
+        opt.optimise(base, {"c_s": (500.0, 6000.0)}, "comfort")
+    with pytest.raises(InputError, match="'parameters.c_s.max' must be greater"):
+        opt.optimise(base, {"c_s": (6000.0, 500.0)})
+    with pytest.raises(InputError, match="'parameters.c_r1' is unknown"):
+        opt.optimise(base, {"c_r1": (1.0, 2.0)})
+
+
+def test_optimise_cli_writes_optimum_pareto_and_plot(tmp_path):
+    spec = tmp_path / "o.toml"
+    spec.write_text((ROOT / "examples" / "optimise_piecewise.toml").read_text()
+                    .replace("maxiter = 40", "maxiter = 4").replace("samples = 2000", "samples = 60")
+                    .replace("popsize = 10", "popsize = 3"))
+    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    r = subprocess.run([sys.executable, "-m", "quartercar", "optimise", str(spec), "--out", str(tmp_path / "o"),
+                        "--no-progress"], capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode in (0, 1), r.stderr
+    doc = tomllib.loads((tmp_path / "o" / "optimum.toml").read_text())
+    law = qc.dampers.from_dict(doc["damper"])
+    assert isinstance(law, qc.dampers.Piecewise)
+    m = qc.simulate(qc.QuarterCar(**doc["car"]), law, qc.roads.paper_bump()).metrics()
+    assert doc["result"]["value"] == pytest.approx(m["rms_body_acc"], rel=1e-12)
+    assert doc["result"]["feasible"] == (m["peak_abs_susp_defl"] <= 0.08 and m["peak_abs_tyre_force"] <= 5158.0)
+    f = pd.read_csv(tmp_path / "o" / "pareto.csv")
+    assert len(f) == 60 and list(f.columns[:5]) == ["c_r1", "c_r2", "c_c1", "c_c2", "pareto"]
+    front = np.nonzero(f["pareto"].to_numpy())[0]
+    np.testing.assert_array_equal(np.sort(front), np.sort(opt.pareto_front(f["rms_body_acc"], f["rms_tyre_force"])))
+    png = (tmp_path / "o" / "pareto.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_optimise_spec_errors(tmp_path):
+    text = (ROOT / "examples" / "optimise_piecewise.toml").read_text()
+    for bad, msg in ((text.replace('objective = "rms_body_acc"', 'objective = "comfort"'), "optimise.objective"),
+                     (text.replace("peak_abs_susp_defl = 0.08 ", "susp = 0.08 "), "optimise.limits.susp"),
+                     (text.replace("[parameters.c_c2]", "[parameters.c_c9]"), "parameters.c_c9"),
+                     (text.replace("maxiter = 40", "maxiter = 0"), "optimise.maxiter")):
+        p = tmp_path / "bad.toml"
+        p.write_text(bad)
+        with pytest.raises(InputError, match=msg.replace(".", r"\.")):
+            opt.load_optimise_spec(p)

@@ -1,0 +1,257 @@
+"""Sweeps: spec parsing, design, direct packing against object packing, agreement
+with single runs, bad specs, resume after an interruption."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import quartercar as qc
+from quartercar.batch import METRIC_COLUMNS, pack
+from quartercar.errors import InputError
+from quartercar.simulate import initial_state
+from quartercar.studies import sweep as sw
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def spec(params, samples=None, damper="linear", **sweep_tbl):
+    tbl = dict(sweep_tbl)
+    if samples is not None:
+        tbl["samples"] = samples
+    return sw.spec_from_dict({"base": {"scenario": "paper", "damper": damper}, "sweep": tbl, "parameters": params})
+
+
+def cli(*args, cwd=None):
+    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    return subprocess.run([sys.executable, "-m", "quartercar", *args], capture_output=True, text=True, env=env,
+                          cwd=cwd, timeout=300)
+
+
+# --------------------------------------------------------------------------- design
+def test_grid_is_full_factorial_first_parameter_slowest():
+    s = spec({"m_s": {"values": [400.0, 476.0]}, "c_s": {"min": 1000.0, "max": 3000.0, "count": 3}})
+    d = s.design()
+    assert len(s) == 6
+    np.testing.assert_array_equal(d["m_s"], [400, 400, 400, 476, 476, 476])
+    np.testing.assert_array_equal(d["c_s"], [1000, 2000, 3000] * 2)
+
+
+def test_latin_hypercube_is_stratified_seeded_and_within_bounds():
+    s = spec({"k_s": {"min": 15e3, "max": 40e3}, "c_s": {"min": 500.0, "max": 6000.0, "log": True}}, 200, seed=7)
+    d = s.design()
+    # Latin hypercube: each of the 200 equal strata of every dimension holds exactly one point
+    u_k = (d["k_s"] - 15e3) / 25e3
+    u_c = np.log(d["c_s"] / 500.0) / np.log(6000.0 / 500.0)
+    for u in (u_k, u_c):
+        assert np.all((u >= 0) & (u < 1))
+        np.testing.assert_array_equal(np.sort(np.floor(u * 200)), np.arange(200))
+    np.testing.assert_array_equal(spec(s.raw["parameters"], 200, seed=7).design()["k_s"], d["k_s"])
+    assert not np.array_equal(spec(s.raw["parameters"], 200, seed=8).design()["k_s"], d["k_s"])
+
+
+def test_grid_times_samples():
+    s = spec({"m_s": {"values": [400.0, 500.0]}, "k_s": {"min": 15e3, "max": 40e3}}, 5)
+    d = s.design()
+    assert len(s) == 10
+    np.testing.assert_array_equal(d["m_s"], [400.0] * 5 + [500.0] * 5)
+    np.testing.assert_array_equal(d["k_s"][:5], d["k_s"][5:])
+
+
+# --------------------------------------------------------------------------- packing
+def _objects_pack(base, design, n):
+    objs = [sw.design_objects(base, design, i) for i in range(n)]
+    return pack([c for c, _ in objs], [d for _, d in objs], base.road, initial=base.initial,
+                gravity=base.gravity), objs
+
+
+@pytest.mark.parametrize("damper,params", [
+    ("linear", {"m_s": [300.0, 476.0, 600.0], "k_t": [2e5, 2.2e5, 2.5e5], "c_s": [0.0, 1500.0, 4000.0]}),
+    ("piecewise", {"c_r1": [1000.0, 2000.0, 2775.0], "c_c2": [300.0, 643.0, 900.0], "k_s": [2e4, 3e4, 4e4]}),
+    ("polynomial", {"a0": [0.0, 124.5, -50.0], "a1": [500.0, 956.7, 1500.0], "a6": [0.0, 10.0, -3.0]}),
+])
+def test_direct_packing_equals_packing_objects(damper, params):
+    base = sw.Base.paper(damper)
+    design = {k: np.array(v) for k, v in params.items()}
+    base.damper = sw.extend_law(base.damper, list(design))
+    fast = sw.pack_design(base, design)
+    ref, _ = _objects_pack(base, design, 3)
+    for f in ("car", "grav", "kind", "lp", "rp", "tb", "y0", "ny"):
+        np.testing.assert_array_equal(getattr(fast, f), getattr(ref, f), err_msg=f)
+
+
+def test_object_path_for_breakpoints_and_continuous_form():
+    base = sw.Base.paper("piecewise")
+    design = {"v_r1": np.array([0.1, 0.2, 0.3]), "c_r2": np.array([1000.0, 1875.0, 2500.0])}
+    assert sw.target(base.damper, "v_r1").where == "object"
+    fast = sw.pack_design(base, design)
+    ref, objs = _objects_pack(base, design, 3)
+    np.testing.assert_array_equal(fast.lp, ref.lp)
+    assert objs[2][1].rebound_breakpoints[0] == 0.3 and objs[2][1].rebound[1] == 2500.0
+
+
+def test_equilibrium_initial_state_matches_initial_state():
+    base = sw.Base.paper("polynomial")
+    base.initial, base.gravity = "equilibrium", 9.80665
+    design = {"a0": np.array([124.5, -80.0]), "m_s": np.array([476.0, 350.0]), "k_s": np.array([26400.0, 3e4])}
+    fast = sw.pack_design(base, design)
+    for i in range(2):
+        car, law = sw.design_objects(base, design, i)
+        np.testing.assert_array_equal(fast.y0[i, :4], initial_state(car, law, base.road, "equilibrium", 9.80665))
+
+
+# --------------------------------------------------------------------------- agreement with single runs
+@pytest.mark.parametrize("damper,params", [
+    ("linear", {"k_s": {"min": 15e3, "max": 40e3}, "c_s": {"min": 500.0, "max": 6000.0}}),
+    ("piecewise", {"c_c2": {"min": 300.0, "max": 3000.0}, "v_c1": {"min": 0.1, "max": 0.4}}),
+])
+def test_rows_agree_with_single_simulate_runs(tmp_path, damper, params):
+    s = spec(params, 6, damper=damper, chunk_size=4, window=[0.0, 5.0])
+    frame = sw.run_sweep(s, tmp_path / "out.csv", progress=False)
+    back = pd.read_csv(tmp_path / "out.csv")
+    assert list(back.columns) == [*params, *METRIC_COLUMNS, "status"]
+    np.testing.assert_array_equal(back[list(METRIC_COLUMNS)].to_numpy(), frame[list(METRIC_COLUMNS)].to_numpy())
+    design = s.design()
+    for i in range(6):
+        car, law = sw.design_objects(s.base, design, i)
+        assert getattr(car, "k_s") == design.get("k_s", [car.k_s] * 6)[i]
+        m = qc.simulate(car, law, s.base.road, s.base.t_end, dt_out=s.base.dt_out).metrics(window=(0.0, 5.0))
+        for c in METRIC_COLUMNS:
+            assert frame.loc[i, c] == pytest.approx(m[c], rel=1e-9, abs=1e-12), c
+    assert (frame["status"] == 0).all()
+    assert not sw.chunk_dir(tmp_path / "out.csv").exists()
+
+
+# --------------------------------------------------------------------------- bad specs
+@pytest.mark.parametrize("params,samples,message", [
+    ({"k_x": {"min": 1.0, "max": 2.0}}, 10, "'parameters.k_x' is unknown"),
+    ({"c_r1": {"min": 1.0, "max": 2.0}}, 10, "'parameters.c_r1' is unknown for a linear damper"),
+    ({"k_s": {"min": 2e4, "max": 2e4}}, 10, "'parameters.k_s.max' must be greater than 'parameters.k_s.min'"),
+    ({"k_s": {"min": 3e4, "max": 2e4, "count": 3}}, None, "'parameters.k_s.max' must be greater"),
+    ({"k_s": {"min": 1e4, "max": 2e4}}, 0, "'sweep.samples' must be a positive integer"),
+    ({"k_s": {"min": 1e4, "max": 2e4}}, -5, "'sweep.samples' must be a positive integer"),
+    ({"k_s": {"min": 1e4, "max": 2e4}}, None, "'sweep.samples' is needed"),
+    ({"m_s": {"min": -1.0, "max": 2.0}}, 10, "'parameters.m_s.min' must be positive"),
+    ({"c_s": {"values": [100.0, -1.0]}}, None, "'parameters.c_s.values' cannot be negative"),
+    ({"k_s": {"min": 1e4, "max": 2e4, "count": 0}}, None, "'parameters.k_s.count' must be a positive integer"),
+    ({"k_s": {"min": 1e4, "max": 2e4, "step": 1}}, 10, "Unknown key(s) in [parameters.k_s]: step"),
+])
+def test_bad_spec_raises_naming_the_field(params, samples, message):
+    with pytest.raises(InputError) as e:
+        spec(params, samples)
+    assert message in str(e.value)
+    assert "\n" not in str(e.value)
+
+
+def test_cli_bad_specs_exit_2_one_line_no_output(tmp_path):
+    good = (ROOT / "examples" / "sweep_linear.toml").read_text()
+    cases = {
+        "unknown": good.replace("[parameters.c_s]", "[parameters.c_x]"),
+        "minmax": good.replace("max = 40000.0", "max = 15000.0"),
+        "samples": good.replace("samples = 100000", "samples = 0"),
+    }
+    expect = {"unknown": "parameters.c_x", "minmax": "parameters.k_s.max", "samples": "sweep.samples"}
+    for name, text in cases.items():
+        p = tmp_path / f"{name}.toml"
+        p.write_text(text)
+        out = tmp_path / f"{name}.csv"
+        r = cli("sweep", str(p), "--out", str(out))
+        assert r.returncode == 2, r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and expect[name] in lines[0] and lines[0].startswith("quartercar sweep: error:")
+        assert not out.exists() and not sw.chunk_dir(out).exists()
+    r = cli("sweep", str(ROOT / "examples" / "sweep_linear.toml"), "--samples", "-3", "--out", str(tmp_path / "x.csv"))
+    assert r.returncode == 2 and "'--samples' must be a positive integer" in r.stderr
+    r = cli("sweep", str(ROOT / "examples" / "sweep_linear.toml"), "--samples", "3", "--out", str(tmp_path / "x.txt"))
+    assert r.returncode == 2 and "'--out' must end in .csv or .parquet" in r.stderr
+    assert list(tmp_path.glob("*.csv")) == [] and list(tmp_path.glob("*.chunks")) == []
+
+
+def test_cli_sweep_writes_parquet(tmp_path):
+    out = tmp_path / "r.parquet"
+    r = cli("sweep", str(ROOT / "examples" / "sweep_linear.toml"), "--samples", "8", "--out", str(out),
+            "--no-progress")
+    assert r.returncode == 0, r.stderr
+    f = pd.read_parquet(out)
+    assert len(f) == 8 and list(f.columns[:3]) == ["k_s", "c_s", "peak_body_acc"]
+    assert f["k_s"].between(15e3, 40e3).all() and f["c_s"].between(500, 6000).all()
+    assert "wrote" in r.stdout
+
+
+# --------------------------------------------------------------------------- resume
+def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
+    s = spec({"k_s": {"min": 15e3, "max": 40e3}, "c_s": {"min": 500.0, "max": 6000.0}}, 10, chunk_size=3)
+    ref = sw.run_sweep(s, tmp_path / "ref.csv", progress=False)
+    calls = []
+    real = sw.run_chunk
+
+    def flaky(packed, *a):
+        calls.append(len(packed))
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(packed, *a)
+
+    monkeypatch.setattr(sw, "run_chunk", flaky)
+    out = tmp_path / "out.csv"
+    with pytest.raises(KeyboardInterrupt):
+        sw.run_sweep(s, out, progress=False)
+    assert not out.exists()  # no partial results file
+    kept = sorted(p.name for p in sw.chunk_dir(out).glob("chunk-*.npy"))
+    assert kept == ["chunk-000000.npy", "chunk-000001.npy"]
+    assert not list(out.parent.glob(".*.part"))
+    calls.clear()
+    monkeypatch.setattr(sw, "run_chunk", lambda packed, *a: (calls.append(len(packed)), real(packed, *a))[1])
+    frame = sw.run_sweep(s, out, progress=False)
+    assert calls == [3, 1]  # only chunks 2 and 3 were computed
+    pd.testing.assert_frame_equal(frame, ref)
+    np.testing.assert_array_equal(pd.read_csv(out).to_numpy(), pd.read_csv(tmp_path / "ref.csv").to_numpy())
+    assert not sw.chunk_dir(out).exists()
+
+
+def test_chunks_of_another_sweep_are_not_reused(tmp_path, monkeypatch):
+    s1 = spec({"c_s": {"min": 500.0, "max": 6000.0}}, 4, chunk_size=2)
+    s2 = spec({"c_s": {"min": 500.0, "max": 5000.0}}, 4, chunk_size=2)
+    out = tmp_path / "o.csv"
+    monkeypatch.setattr(sw, "run_chunk", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt))
+    with pytest.raises(KeyboardInterrupt):
+        sw.run_sweep(s1, out, progress=False)
+    with pytest.raises(InputError, match="holds chunks of a different sweep"):
+        sw.run_sweep(s2, out, progress=False)
+
+
+def test_example_spec_is_the_issue_study():
+    s = sw.load_spec(ROOT / "examples" / "sweep_linear.toml")
+    assert len(s) == 100_000 and s.names == ["k_s", "c_s"]
+    assert isinstance(s.base.damper, qc.dampers.Linear) and s.base.t_end == 10.0
+    assert s.base.road.name == qc.roads.paper_bump().name
+    p = {q.name: q for q in s.parameters}
+    assert (p["k_s"].low, p["k_s"].high, p["c_s"].low, p["c_s"].high) == (15e3, 40e3, 500.0, 6000.0)
+    assert p["k_s"].sampled and p["c_s"].sampled
+
+
+def test_inline_base_and_scenario_file(tmp_path):
+    scen = tmp_path / "my.toml"
+    scen.write_text(textwrap.dedent("""
+        [car]
+        m_s = 400.0
+        [road]
+        type = "step"
+        t0 = 0.1
+        height = 0.02
+        [simulation]
+        t_end = 2.0
+        [damper]
+        type = "linear"
+        c = 2000.0
+    """))
+    sp = tmp_path / "s.toml"
+    sp.write_text('[base]\nscenario = "my.toml"\n[base.car]\nm_u = 40.0\n[parameters.c]\nvalues = [1000.0, 2000.0]\n')
+    s = sw.load_spec(sp)
+    assert (s.base.car.m_s, s.base.car.m_u, s.base.t_end) == (400.0, 40.0, 2.0)
+    assert len(s) == 2
