@@ -76,7 +76,7 @@ def test_constrained_optimum_matches_grid_search():
 
 def test_unconstrained_polynomial_coefficient():
     base = sw.Base.paper("polynomial")
-    res = opt.optimise(base, {"a1": (200.0, 3000.0)}, "peak_body_acc", seed=0, popsize=8, maxiter=15)
+    res = opt.optimise(base, {"a1": (200.0, 3000.0)}, "peak_body_acc", seed=0, popsize=8, maxiter=40, tol=1e-9)
     grid = np.linspace(200.0, 3000.0, 57)
     m = opt.BatchEvaluator(base, ["a1"])(grid[:, None])[:, opt.METRIC_COLUMNS.index("peak_body_acc")]
     assert res.value <= m.min() * (1 + 1e-9)

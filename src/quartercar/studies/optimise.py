@@ -110,6 +110,8 @@ class BatchEvaluator:
                 self.cache[keys[i]] = m[r]
             self.evaluations += len(new)
             self.calls += 1
+        if not keys:
+            return np.empty((0, len(METRIC_COLUMNS)))
         return np.array([self.cache[k] for k in keys])
 
 
