@@ -110,7 +110,7 @@ def test_optimise_cli_writes_optimum_pareto_and_plot(tmp_path):
     f = pd.read_csv(tmp_path / "o" / "pareto.csv")
     assert len(f) == 60 and list(f.columns[:5]) == ["c_r1", "c_r2", "c_c1", "c_c2", "pareto"]
     front = np.nonzero(f["pareto"].to_numpy())[0]
-    np.testing.assert_array_equal(np.sort(front), np.sort(opt.pareto_front(f["rms_body_acc"], f["rms_tyre_force"])))
+    np.testing.assert_array_equal(np.sort(front), np.sort(opt.pareto_front(f["rms_body_acc"], f["peak_abs_susp_defl"])))
     png = (tmp_path / "o" / "pareto.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
 
