@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 import quartercar as qc
-from quartercar.batch import METRIC_COLUMNS, pack
+from quartercar.batch import METRIC_COLUMNS, pack, run_packed
 from quartercar.studies import sweep as sw
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "sweep_linear.toml"
@@ -57,10 +57,19 @@ def main() -> None:
         qc.simulate(cars[j % 10], laws[j % 10], spec.base.road, spec.base.t_end)
         tb.append(time.perf_counter() - t0)
     single = float(np.median(tb))
+    # where a run's time goes: stepping alone (coarse output grid) against the 1 ms grid
+    small = sw.pack_design(spec.base, sw.load_spec(EXAMPLE, samples=500).design())
+    split = {}
+    for dt in (1e-3, 1e-1):
+        c0 = time.process_time()
+        run_packed(small, spec.base.t_end, dt_out=dt)
+        split[dt] = (time.process_time() - c0) / 500
+    print(f"kernel CPU per variant: {split[1e-3] * 1e3:.3f} ms with the 1 ms output grid, {split[1e-1] * 1e3:.3f} ms "
+          f"with a 0.1 s grid (same steps): output emission is {1 - split[1e-1] / split[1e-3]:.0%} of a run")
     print(f"baseline: single simulate() median {single * 1e3:.3f} ms per run ({args.single} runs, one core)")
 
-    print(f"{'N':>8s} {'wall s':>8s} {'ms/variant':>11s} {'x single':>9s} {'pack direct s':>14s} "
-          f"{'pack objects s':>15s} {'steps/run':>9s}")
+    print(f"{'N':>8s} {'wall s':>8s} {'ms/variant':>11s} {'x single':>9s} {'CPU s':>8s} {'CPU ms/var':>10s} "
+          f"{'pack direct s':>14s} {'pack objects s':>15s}")
     frame = None
     for n in sizes:
         s = sw.load_spec(EXAMPLE, samples=n)
@@ -76,11 +85,11 @@ def main() -> None:
         t_obj = (time.perf_counter() - t0) * n / m
         assert np.array_equal(ref.lp, packed.lp[:m]) and np.array_equal(ref.car, packed.car[:m])
         out = Path(tempfile.mkdtemp()) / "sweep.parquet"
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         frame = sw.run_sweep(s, out, progress=False)
-        wall = time.perf_counter() - t0
-        print(f"{n:8d} {wall:8.2f} {wall / n * 1e3:11.4f} {single / (wall / n):9.2f} {t_direct:14.3f} "
-              f"{t_obj:15.2f}{'*' if m < n else ' '} {'':>9s}")
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(f"{n:8d} {wall:8.2f} {wall / n * 1e3:11.4f} {single / (wall / n):9.2f} {cpu:8.2f} {cpu / n * 1e3:10.4f} "
+              f"{t_direct:14.3f} {t_obj:15.2f}{'*' if m < n else ''}")
     rng = np.random.default_rng(0)
     rows = rng.choice(len(frame), size=min(args.check, len(frame)), replace=False)
     design = sw.load_spec(EXAMPLE, samples=sizes[-1]).design()
@@ -95,6 +104,9 @@ def main() -> None:
     print(f"agreement with single simulate() runs, {rows.size} random rows of N = {sizes[-1]}: "
           f"max relative difference {worst:.2e} (target 1e-9)")
     print(f"peak resident memory of this process: {peak:.0f} MiB (target < 1024 MiB)")
+    cpu_var = cpu / sizes[-1]
+    print(f"CPU per variant at N = {sizes[-1]}: {cpu_var * 1e3:.3f} ms; on 2 idle cores the {sizes[-1]}-variant sweep "
+          f"needs about {cpu_var * sizes[-1] / 2:.0f} s; 20 s needs <= {40.0 / sizes[-1] * 1e3:.2f} ms CPU per variant")
 
 
 if __name__ == "__main__":
