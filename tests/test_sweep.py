@@ -255,3 +255,18 @@ def test_inline_base_and_scenario_file(tmp_path):
     s = sw.load_spec(sp)
     assert (s.base.car.m_s, s.base.car.m_u, s.base.t_end) == (400.0, 40.0, 2.0)
     assert len(s) == 2
+
+
+@pytest.mark.parametrize("name,value,make", [
+    ("m_s", -1.0, lambda v: qc.QuarterCar(v, 50.0, 26400.0, 220000.0)),
+    ("k_t", 0.0, lambda v: qc.QuarterCar(476.0, 50.0, 26400.0, v)),
+    ("c_t", -2.0, lambda v: qc.QuarterCar(476.0, 50.0, 26400.0, 220000.0, v)),
+    ("c", -5.0, lambda v: qc.dampers.Linear(v)),
+])
+def test_direct_packing_refuses_values_like_the_objects(name, value, make):
+    with pytest.raises(InputError) as obj:
+        make(value)
+    base = sw.Base.paper("linear")
+    with pytest.raises(InputError) as direct:
+        sw.pack_design(base, {name: np.array([1.0, value, 2.0])})
+    assert str(direct.value).replace("parameters.", "") == str(obj.value)

@@ -221,9 +221,12 @@ def optimise(base: _sweep.Base, bounds: dict[str, tuple[float, float]], objectiv
             bar.update(1)
 
     try:
-        res = differential_evolution(f, list(zip(lo, hi)), constraints=constraints, vectorized=True,
-                                     updating="deferred", polish=False, rng=seed, popsize=popsize,
-                                     maxiter=maxiter, tol=tol, callback=callback)
+        kw = dict(constraints=constraints, vectorized=True, updating="deferred", polish=False, popsize=popsize,
+                  maxiter=maxiter, tol=tol, callback=callback)
+        try:
+            res = differential_evolution(f, list(zip(lo, hi)), rng=seed, **kw)
+        except TypeError:  # pragma: no cover - SciPy < 1.15 names it seed
+            res = differential_evolution(f, list(zip(lo, hi)), seed=seed, **kw)
     finally:
         if bar is not None:
             bar.close()

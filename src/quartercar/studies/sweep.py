@@ -426,7 +426,7 @@ class SweepSpec:
             g = {}
         n_grid = math.prod(p.grid().size for p in grid)
         if lhs:
-            u = qmc.LatinHypercube(d=len(lhs), rng=np.random.default_rng(self.seed)).random(self.samples)
+            u = _lhs(qmc, len(lhs), self.seed).random(self.samples)
             s = {}
             for j, p in enumerate(lhs):
                 if p.log:
@@ -439,6 +439,15 @@ class SweepSpec:
         for p in self.parameters:  # grid point slowest, sample fastest
             cols[p.name] = np.repeat(g[p.name], n_s) if p.name in g else np.tile(s[p.name], n_grid)
         return cols
+
+
+def _lhs(qmc, d: int, seed: int):
+    """``qmc.LatinHypercube`` seeded through ``rng`` (SciPy >= 1.15) or ``seed`` (older)."""
+    gen = np.random.default_rng(seed)
+    try:
+        return qmc.LatinHypercube(d=d, rng=gen)
+    except TypeError:  # pragma: no cover - SciPy < 1.15
+        return qmc.LatinHypercube(d=d, seed=gen)
 
 
 def spec_from_dict(data: dict, root: Path = Path("."), samples: int | None = None,
