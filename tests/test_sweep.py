@@ -270,3 +270,39 @@ def test_direct_packing_refuses_values_like_the_objects(name, value, make):
     with pytest.raises(InputError) as direct:
         sw.pack_design(base, {name: np.array([1.0, value, 2.0])})
     assert str(direct.value).replace("parameters.", "") == str(obj.value)
+
+
+def test_cli_interrupted_then_resumed(tmp_path):
+    """SIGINT between chunks: exit 130, no results file, finished chunks kept; a rerun completes."""
+    import signal
+    import time
+
+    spec_path = tmp_path / "s.toml"
+    spec_path.write_text((ROOT / "examples" / "sweep_linear.toml").read_text()
+                         .replace("samples = 100000", "samples = 600").replace("chunk_size = 5000", "chunk_size = 20"))
+    out = tmp_path / "r.csv"
+    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    proc = subprocess.Popen([sys.executable, "-m", "quartercar", "sweep", str(spec_path), "--out", str(out),
+                             "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    cdir = sw.chunk_dir(out)
+    deadline = time.monotonic() + 120
+    while not list(cdir.glob("chunk-*.npy")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:  # pragma: no cover - finished before the signal arrived
+        pytest.skip("the sweep finished before it could be interrupted")
+    assert proc.returncode == 130 and "interrupted" in err
+    assert not out.exists()
+    kept = len(list(cdir.glob("chunk-*.npy")))
+    assert 1 <= kept < 30
+    r = cli("sweep", str(spec_path), "--out", str(out), "--no-progress")
+    assert r.returncode == 0, r.stderr
+    done = pd.read_csv(out)
+    design = sw.load_spec(spec_path).design()
+    assert len(done) == 600 and (done["status"] == 0).all() and not cdir.exists()
+    np.testing.assert_array_equal(done["k_s"].to_numpy(), design["k_s"])
+    for i in (0, 599):  # the first chunk (kept) and the last (computed after the resume)
+        car, law = sw.design_objects(sw.load_spec(spec_path).base, design, i)
+        m = qc.simulate(car, law, qc.roads.paper_bump()).metrics()
+        assert done.loc[i, "rms_body_acc"] == pytest.approx(m["rms_body_acc"], rel=1e-9)
