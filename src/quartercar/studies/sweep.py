@@ -48,6 +48,17 @@ positive, damping coefficients non-negative, polynomial coefficients finite).
 Output: one row per variant; the varied parameters (named as in the spec),
 then :data:`quartercar.batch.METRIC_COLUMNS`, then ``status`` (0 = completed;
 a variant that failed has NaN metrics and the kernel status).
+
+Running: the variants are cut into chunks of ``chunk_size``; each chunk is one
+call of the batched kernel (:func:`quartercar.batch.run_packed`, threads over
+cores) and, once done, is saved atomically as ``<out>.chunks/chunk-NNNNNN.npy``
+with a fingerprint of the spec in ``manifest.json``. A rerun of the same spec
+loads finished chunks instead of recomputing them; a different spec refuses to
+reuse them. The results file is written (atomically) only after the last
+chunk, then the chunk directory is removed. With a Dask scheduler the chunks
+are submitted to its workers and saved here as they come back; the numbers
+are the same bits as a local run (same kernel, same inputs, per-variant
+independent).
 """
 
 from __future__ import annotations
