@@ -14,6 +14,7 @@ from . import metrics as _metrics
 from .dampers.base import Damper
 from .errors import InputError, SimulationError
 from .kernels import integrator as _ki
+from .kernels import laws as _laws
 from .roads import Road
 from .simulate import RESULT_NAMES, SimulationResult, SolverOptions, _gravity, check_info, initial_state
 from .vehicle import QuarterCar
@@ -127,6 +128,8 @@ def pack(cars, dampers, roads, *, initial: str = "rest", gravity: bool | float =
         kinds = np.repeat(kinds, n)
     car = _rows([c.as_array() for c in cars], n, 0.0)
     lp = _rows([p for _, p in specs], n, 0.0)
+    if np.any(kinds != _laws.KIND_SEGMENTS):  # kernel layout of laws with state: one row per variant
+        lp = lp[:, None, :].copy()
     rp = _rows([r.kernel_params() for r in roads], n, 0.0)
     tb = _rows([r.breakpoints() if r.breakpoints().size else np.array([np.inf]) for r in roads], n, np.inf)
     if initial == "rest" and len(dampers) == 1:  # the rest state depends on the law only

@@ -21,6 +21,7 @@ import numpy as np
 from .dampers.base import Damper
 from .errors import InputError, SimulationError, positive
 from .kernels.dyno import drive
+from .kernels.laws import as_kernel_params
 
 
 @dataclass
@@ -145,6 +146,7 @@ def sine_test(damper: Damper, stroke: float, frequency: float, *, samples_per_cy
     x, v = X * np.sin(w * t), X * w * np.cos(w * t)
     xm, vm = X * np.sin(w * tm), X * w * np.cos(w * tm)
     kind, p = damper.kernel_spec()
+    p = as_kernel_params(kind, p)
     z = np.asarray(damper.initial_states(), dtype=float).copy()
     f = np.empty(n + 1)
     zs = np.empty((n + 1, z.size))

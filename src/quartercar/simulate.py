@@ -11,6 +11,7 @@ from . import metrics as _metrics
 from .dampers.base import Damper
 from .errors import InputError, SimulationError, positive
 from .kernels import integrator as _ki
+from .kernels import laws as _laws
 from .roads import Road
 from .vehicle import STANDARD_GRAVITY, QuarterCar
 
@@ -245,6 +246,7 @@ def simulate(
         if y.shape != (4 + damper.n_states,) or not np.all(np.isfinite(y)):
             raise InputError(f"The parameter 'y0' must hold {4 + damper.n_states} finite numbers.")
     kind, lp = damper.kernel_spec()
+    lp = _laws.as_kernel_params(kind, lp)
     out = np.empty((_ki.N_OUT, n_out))
     acc = np.empty((_ki.N_METRIC, 4))
     info = np.zeros(_ki.N_INFO)

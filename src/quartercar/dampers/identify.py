@@ -29,6 +29,7 @@ from scipy import interpolate, optimize
 
 from ..errors import InputError, finite_array
 from ..kernels.dyno import drive
+from ..kernels.laws import as_kernel_params
 from .base import Damper
 from .data import read_columns
 from .hysteresis import BoucWen, HysteresisTable, Maxwell
@@ -100,6 +101,7 @@ def model_force(law: Damper, data: LoopData, substeps: int | None = None) -> np.
     between samples is the cubic spline through the samples.
     """
     kind, p = law.kernel_spec()
+    p = as_kernel_params(kind, p)
     out = np.empty_like(data.force)
     for idx in data.tests():
         t, x, v = data.t[idx], data.displacement[idx], data.velocity[idx]
