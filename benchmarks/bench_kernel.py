@@ -6,7 +6,9 @@ For each damper law of the paper, one 10 s paper-bump run with output on a
 * baseline: ``solve_ivp(method="RK45", rtol=1e-6)`` (SciPy's default
   ``atol=1e-6``) with a Python right-hand side and ``t_eval`` on the grid;
   body acceleration evaluated from the equations at the sampled states;
-* quartercar: ``simulate()`` with its default tolerances, after warm-up;
+* quartercar: ``simulate()`` after warm-up, with its default tolerances
+  (rtol 1e-7, atol 1e-10) and with ``MATCHED`` tolerances (rtol 1e-6,
+  atol 1e-9), still more accurate than the baseline on every law;
 * accuracy of both against a reference: ``solve_ivp(method="DOP853",
   rtol=1e-12, atol=1e-14)`` integrated interval by interval between the
   road's breakpoints (so the reference never steps over a bump edge).
@@ -29,6 +31,7 @@ from quartercar.studies.paper_defaults import paper_c_c2
 
 #: the baseline needs a step limit, or after the flat first 0.5 s it steps over the bump
 MAX_STEP = 0.01
+MATCHED = qc.SolverOptions(rtol=1e-6, atol=1e-9)
 
 
 def python_rhs(car, damper, road):
@@ -89,7 +92,7 @@ def main() -> None:
     t0 = time.perf_counter()
     qc.simulate(car, laws["linear"], road)
     print(f"first call (compile or cache load): {time.perf_counter() - t0:.2f} s")
-    print(f"{'law':22s} {'solve_ivp ms':>12s} {'quartercar ms':>13s} {'ratio':>7s} "
+    print(f"{'law':22s} {'tolerance':>9s} {'solve_ivp ms':>12s} {'quartercar ms':>13s} {'ratio':>7s} "
           f"{'err acc ivp':>11s} {'err acc qc':>11s} {'err peaks ivp':>13s} {'err peaks qc':>12s}")
     for name, law in laws.items():
         y_ref, a_ref = reference(car, law, road, t)
@@ -98,22 +101,24 @@ def main() -> None:
             t0 = time.perf_counter()
             y_b, a_b = baseline(car, law, road, t, method="RK45", rtol=1e-6, max_step=MAX_STEP)
             tb.append(time.perf_counter() - t0)
-        qc.simulate(car, law, road)  # warm
-        tq = []
-        for _ in range(args.repeat * 20):
-            t0 = time.perf_counter()
-            r = qc.simulate(car, law, road)
-            tq.append(time.perf_counter() - t0)
-        y_q = np.vstack([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
+        mb = np.median(tb)
         scale = np.abs(a_ref).max()
         e_b = np.abs(a_b - a_ref).max() / scale
-        e_q = np.abs(r.body_acc - a_ref).max() / scale
         p_ref = peaks(y_ref, a_ref)
         ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
-        ep_q = np.abs(peaks(y_q, r.body_acc) / p_ref - 1).max()
-        mb, mq = np.median(tb), np.median(tq)
-        print(f"{name:22s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {mb / mq:7.0f} {e_b:11.2e} {e_q:11.2e} "
-              f"{ep_b:13.2e} {ep_q:12.2e}")
+        for label, opts in (("default", None), ("matched", MATCHED)):
+            qc.simulate(car, law, road, solver=opts)  # warm
+            tq = []
+            for _ in range(args.repeat * 20):
+                t0 = time.perf_counter()
+                r = qc.simulate(car, law, road, solver=opts)
+                tq.append(time.perf_counter() - t0)
+            y_q = np.vstack([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
+            e_q = np.abs(r.body_acc - a_ref).max() / scale
+            ep_q = np.abs(peaks(y_q, r.body_acc) / p_ref - 1).max()
+            mq = np.median(tq)
+            print(f"{name:22s} {label:>9s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {mb / mq:7.0f} {e_b:11.2e} {e_q:11.2e} "
+                  f"{ep_b:13.2e} {ep_q:12.2e}", flush=True)
 
 
 if __name__ == "__main__":

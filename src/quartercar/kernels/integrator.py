@@ -123,14 +123,18 @@ def rhs_call(t, ts, y, car, grav, kind, lp, seg, rp, dy):
     return rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _edge_distances(s, lo, hi):
+    """``(s - lo, s - hi)``; the upper edge belongs to the next segment, so ``s = hi`` counts as past it."""
+    return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
+
+
 @njit(cache=True, error_model="numpy")
 def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
     """Signed distances to leaving ``seg``: leave down if ``g_lo < 0``, up if ``g_hi > 0``."""
     if seg >= 0:
-        s = law_switch_var(kind, lp, y)
         lo, hi = law_edges(kind, lp, seg)
-        # the upper edge belongs to the next segment
-        return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
+        return _edge_distances(law_switch_var(kind, lp, y), lo, hi)
     j = -seg - 1
     f, _, _ = rhs_call(t, ts, y, car, grav, kind, lp, seg, rp, work)
     fa = law_force(kind, lp, j, y)
@@ -232,6 +236,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     h_loc = 0.0  # step that ends at a located switching point (0: none)
     h_after = h  # proposal to resume with after a located step
     facmax = 5.0
+    err_old = 1e-4
     k_out = 0
     need_k1 = True
     seg_next = seg
@@ -293,7 +298,8 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             h = hs * (max(0.2, 0.9 * err ** -0.2) if bad < 0 else 0.2)
             facmax = 1.0
             continue
-        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * err ** -0.2))
+        # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation
+        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * err ** -0.17 * err_old ** 0.04))
         facmax = 5.0
 
         # dense output coefficients
@@ -307,8 +313,13 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
 
         # did the switching variable leave the segment during the step?
         if nseg > 1 and not located:
-            g0lo, g0hi = _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work)
-            glo, ghi = _event_values(t1, ts, y1, car, grav, kind, lp, seg, rp, work)
+            if seg >= 0:  # the common case, inline: compare the switching variable with the edges
+                lo, hi = law_edges(kind, lp, seg)
+                g0lo, g0hi = _edge_distances(law_switch_var(kind, lp, y), lo, hi)
+                glo, ghi = _edge_distances(law_switch_var(kind, lp, y1), lo, hi)
+            else:
+                g0lo, g0hi = _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work)
+                glo, ghi = _event_values(t1, ts, y1, car, grav, kind, lp, seg, rp, work)
             down = glo < 0.0
             if down or ghi > 0.0:
                 # phi > 0 once the edge is crossed; Illinois root finding on theta
@@ -365,6 +376,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
 
         # accept the step: emit the grid points in [t, t1) (and t_end at the end)
         info[INFO_ACCEPTED] += 1
+        err_old = max(err, 1e-4)
         inv_hs = 1.0 / hs
         last = t1 >= t_end
         while k_out < n_out:
