@@ -133,7 +133,7 @@ def law_segment_of(kind, p, s):
     return lo
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _poly(p, base, d, x):
     """``sum_k p[base + k] x^k`` (Horner)."""
     f = 0.0
@@ -142,7 +142,7 @@ def _poly(p, base, d, x):
     return f
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _poly_deriv(p, base, d, x):
     """Derivative of :func:`_poly` with respect to ``x``."""
     g = 0.0
@@ -151,7 +151,7 @@ def _poly_deriv(p, base, d, x):
     return g
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _cell(p, off, n, s):
     """Index ``i`` in ``[0, n-2]`` of the grid cell ``p[off+i] <= s < p[off+i+1]``
     (clamped to the end cells)."""
@@ -166,7 +166,7 @@ def _cell(p, off, n, s):
     return lo
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _table2d(p, d, v):
     """Bilinear ``F(d, v)`` of a kind-1 table (``d`` clamped, ``v`` extrapolated)."""
     nx = int(p[0])
@@ -189,9 +189,9 @@ def _table2d(p, d, v):
     return (1.0 - tx) * ((1.0 - tv) * f00 + tv * f01) + tx * ((1.0 - tv) * f10 + tv * f11)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _other_force(kind, p, y):
-    """Force of the laws other than kind 0 (a plain call keeps the kind-0 path lean)."""
+    """Force of the laws other than kind 0 (compiled only into the 2-D layout's integrator)."""
     if kind == KIND_MAXWELL:
         return _poly(p, 2, int(p[1]), y[4])
     if kind == KIND_BOUCWEN:
@@ -201,7 +201,7 @@ def _other_force(kind, p, y):
     return np.nan
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _other_state_rhs(kind, p, y, dy):
     if kind == KIND_MAXWELL:
         # series spring k_h and dashpot g carry the same force: F' = k_h (v - z) = g'(z) z'
