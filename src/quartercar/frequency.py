@@ -601,6 +601,11 @@ def settle_time(car: QuarterCar, damper: Damper, decay: float = 1e-6, t_max: flo
         c_ref = damper.c
     elif isinstance(damper, MemorylessDamper):
         c_ref = float(np.min(equivalent_damping(damper, np.geomspace(1e-3, 2.0, 24))))
+    elif getattr(damper, "backbone", None) is not None:
+        # hysteresis laws built on a backbone law: the backbone's damping sets the decay
+        from .dampers import Polynomial
+
+        c_ref = float(np.min(equivalent_damping(Polynomial(damper.backbone), np.geomspace(1e-3, 2.0, 24))))
     else:
         return t_max
     if c_ref <= 0:
@@ -953,7 +958,9 @@ def paper_fig10(scenario=None, out_path: str | Path | None = None, *, amplitude:
     spectra, frfs = {}, {}
     for n in names:
         spectra[n] = amplitude_spectrum(scenario.run(n), ("body_acc", "susp_defl"), window="boxcar")
-        frfs[n] = stepped_sine(scenario.car, scenario.dampers[n], grid, amplitude, progress=progress)
+        # a law used beyond its range (e.g. Eq. 5 past ~2 m/s) leaves gaps, not a failed figure
+        frfs[n] = stepped_sine(scenario.car, scenario.dampers[n], grid, amplitude, progress=progress,
+                               on_error="nan")
         if isinstance(scenario.dampers[n], Linear):
             frfs[f"{n} (analytic)"] = frf_linear(scenario.car, scenario.dampers[n].c, grid)
     data = Fig10(spectra, frfs, amplitude)
