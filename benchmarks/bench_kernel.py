@@ -7,8 +7,9 @@ For each damper law of the paper, one 10 s paper-bump run with output on a
   ``atol=1e-6``) with a Python right-hand side and ``t_eval`` on the grid;
   body acceleration evaluated from the equations at the sampled states;
 * quartercar: ``simulate()`` after warm-up, with its default tolerances
-  (rtol 1e-7, atol 1e-10) and with ``MATCHED`` tolerances (rtol 1e-6,
-  atol 1e-9), still more accurate than the baseline on every law;
+  (rtol 1e-7, atol 1e-10) and with ``MATCHED`` tolerances (rtol 3e-6,
+  atol 3e-9), still more accurate than the baseline on every law and
+  measure (the printed errors show it);
 * accuracy of both against a reference: ``solve_ivp(method="DOP853",
   rtol=1e-12, atol=1e-14)`` integrated interval by interval between the
   road's breakpoints (so the reference never steps over a bump edge).
@@ -31,7 +32,7 @@ from quartercar.studies.paper_defaults import paper_c_c2
 
 #: the baseline needs a step limit, or after the flat first 0.5 s it steps over the bump
 MAX_STEP = 0.01
-MATCHED = qc.SolverOptions(rtol=1e-6, atol=1e-9)
+MATCHED = qc.SolverOptions(rtol=3e-6, atol=3e-9)
 
 
 def python_rhs(car, damper, road):
