@@ -10,6 +10,30 @@ from scipy.linalg import expm
 import quartercar as qc
 
 
+class CliRun:
+    """Exit code and captured output of one in-process CLI call (unpacks as a tuple too)."""
+
+    def __init__(self, code, out, err):
+        self.returncode, self.stdout, self.stderr = code, out, err
+
+    def __iter__(self):
+        return iter((self.returncode, self.stdout, self.stderr))
+
+
+@pytest.fixture
+def cli(capsys):
+    """Run the CLI in-process (``quartercar.cli.main``); returns a :class:`CliRun`."""
+    from quartercar.cli import main
+
+    def run(*args):
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        return CliRun(code, out, err)
+
+    return run
+
+
 @pytest.fixture(scope="session")
 def car() -> qc.QuarterCar:
     return qc.QuarterCar.paper()

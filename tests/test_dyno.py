@@ -86,25 +86,6 @@ def test_bad_input():
         dyno.sweep(dampers.Linear(1000), 0.05, [1.0, -2.0])
 
 
-class _Run:
-    def __init__(self, code, out, err):
-        self.returncode, self.stdout, self.stderr = code, out, err
-
-
-@pytest.fixture
-def cli(capsys):
-    """Run the CLI in-process (``quartercar.cli.main``); returns code, stdout, stderr."""
-    from quartercar.cli import main
-
-    def run(*args):
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return _Run(code, out, err)
-
-    return run
-
-
 def test_cli_dyno_writes_tests(tmp_path, cli):
     out = tmp_path / "rig"
     r = cli("dyno", "--damper", "linear", "--c-s", "2000", "--stroke", "0.02", "--freq", "1,3", "--out", str(out))

@@ -106,25 +106,6 @@ def test_lookup_binned_is_monotone_pchip():
 
 # --- CLI --------------------------------------------------------------------------------------------------------
 
-class _Run:
-    def __init__(self, code, out, err):
-        self.returncode, self.stdout, self.stderr = code, out, err
-
-
-@pytest.fixture
-def cli(capsys):
-    """Run the CLI in-process (``quartercar.cli.main``); returns code, stdout, stderr."""
-    from quartercar.cli import main
-
-    def run(*args):
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return _Run(code, out, err)
-
-    return run
-
-
 def test_cli_json_save_simulate(tmp_path, cli):
     law_file, png = tmp_path / "law.json", tmp_path / "fit.png"
     r = cli("fit", DATA + "synthetic_fv_polynomial.csv", "--model", "polynomial", "--json",

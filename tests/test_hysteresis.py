@@ -189,19 +189,6 @@ def test_paper_scenario_has_calibrated_hysteresis():
     assert np.max(np.abs(res["hysteresis"])) < 0.04
     assert np.sqrt(np.mean(res["hysteresis"] ** 2)) < np.sqrt(np.mean(res["polynomial"] ** 2)) - 0.003
 
-@pytest.fixture
-def cli(capsys):
-    from quartercar.cli import main
-
-    def run(*args):
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        out, err = capsys.readouterr()
-        return code, out, err
-
-    return run
-
-
 def test_cli_fit_loops_and_simulate(tmp_path, cli):
     law_file = tmp_path / "bw.json"
     code, out, err = cli("fit", DATA + "synthetic_loops_bouc_wen.csv", "--model", "bouc-wen", "--json",

@@ -26,6 +26,23 @@ def atomic_path(path: str | Path):
             os.unlink(tmp)
 
 
+def read_toml(path: str | Path, what: str = "file") -> dict:
+    """Parse a TOML file; unreadable or invalid files raise InputError naming ``what`` and the path."""
+    import tomllib
+
+    from .errors import InputError
+
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise InputError(f"Cannot read the {what} '{path}': {e.strerror}.") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"The {what} '{path}' is not valid TOML: {e}.") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -19,7 +19,6 @@ The kernel never sees this file; it is turned into objects here.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -94,16 +93,9 @@ def from_dict(data: dict) -> Scenario:
 
 def load(path: str | Path) -> Scenario:
     """Read a scenario TOML file."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"Cannot read the scenario file '{path}': {e.strerror}.") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"The scenario file '{path}' is not valid TOML: {e}.") from None
-    return from_dict(data)
+    from .io import read_toml
+
+    return from_dict(read_toml(path, "scenario file"))
 
 
 def builtin(name: str = "paper") -> Path:

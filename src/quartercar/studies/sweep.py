@@ -69,7 +69,6 @@ import json
 import math
 import re
 import shutil
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -80,7 +79,7 @@ from .. import scenario as _scenario
 from ..batch import METRIC_COLUMNS, PackedBatch, metrics_frame, pack, run_packed
 from ..dampers.base import KIND_SEGMENTS, Damper
 from ..errors import InputError, finite_array, non_negative, positive, real
-from ..io import atomic_path, write_frame
+from ..io import atomic_path, read_toml, write_frame
 from ..kernels import integrator as _ki
 from ..roads import Road
 from ..simulate import SolverOptions
@@ -133,12 +132,7 @@ def base_from_dict(spec: dict, root: Path) -> Base:
         path = root / name
         if not name.endswith(".toml") and not path.is_file():
             path = _scenario.builtin(name)
-        try:
-            data = tomllib.loads(Path(path).read_text())
-        except OSError as e:
-            raise InputError(f"The parameter 'base.scenario': cannot read '{path}': {e.strerror}.") from None
-        except tomllib.TOMLDecodeError as e:
-            raise InputError(f"The parameter 'base.scenario': '{path}' is not valid TOML: {e}.") from None
+        data = read_toml(path, "scenario file of 'base.scenario'")
     for key in ("car", "simulation"):
         if key in spec:
             data[key] = {**(data.get(key) or {}), **spec[key]}
@@ -505,15 +499,7 @@ def spec_from_dict(data: dict, root: Path = Path("."), samples: int | None = Non
 def load_spec(path: str | Path, samples: int | None = None, sections: set[str] = _SPEC_KEYS) -> SweepSpec:
     """Read a sweep spec TOML file (paths inside are relative to it)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"Cannot read the spec file '{path}': {e.strerror}.") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise InputError(f"The spec file '{path}' is not valid TOML: {e}.") from None
-    return spec_from_dict(data, path.parent, samples, sections)
+    return spec_from_dict(read_toml(path, "spec file"), path.parent, samples, sections)
 
 
 # --------------------------------------------------------------------------- running
