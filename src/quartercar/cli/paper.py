@@ -23,7 +23,7 @@ def register(sub) -> None:
                    help="skip re-identifying c_c2 (use the scenario's value only)")
     p.add_argument("--fig10", action="store_true",
                    help="also draw Fig. 10 (frequency domain) when quartercar.frequency provides it; its "
-                        "stepped-sine runs take several seconds")
+                        "stepped-sine runs of every law take a few minutes")
     p.set_defaults(func=run)
 
 

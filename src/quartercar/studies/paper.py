@@ -604,7 +604,7 @@ def _fig10_available() -> bool:
 def missing_figure_reason(name: str) -> str:
     """Why figure ``name`` of :data:`FIGURE_HOOKS` was not drawn (one sentence)."""
     if name in SLOW_FIGURES and _fig10_available():
-        return (f"{name}: not drawn by default (its stepped-sine runs take several seconds); run "
+        return (f"{name}: not drawn by default (its stepped-sine runs of every law take a few minutes); run "
                 "`quartercar paper --fig10`.")
     return MISSING_FIGURE_REASONS.get(name, f"{name}: not drawn.")
 
@@ -955,7 +955,7 @@ def write_outputs(study: PaperStudy, out: Path, *, slow_figures: bool = False, p
     """Write the CSV files, figures and ``report.md`` into directory ``out``; return the paths.
 
     ``slow_figures`` also draws the hooks of :data:`SLOW_FIGURES` (Fig. 10:
-    stepped-sine runs that take several seconds).
+    stepped-sine runs that take a few minutes).
     """
     import matplotlib
 
