@@ -130,8 +130,11 @@ class Piecewise(MemorylessDamper):
         return edges, origin, coef
 
     def __repr__(self) -> str:
+        def fl(a):
+            return [float(x) for x in a]
+
         return (
-            f"Piecewise(rebound={list(self.rebound)}, compression={list(self.compression)}, "
-            f"rebound_breakpoints={list(self.rebound_breakpoints)}, "
-            f"compression_breakpoints={list(self.compression_breakpoints)}, form={self.form!r})"
+            f"Piecewise(rebound={fl(self.rebound)}, compression={fl(self.compression)}, "
+            f"rebound_breakpoints={fl(self.rebound_breakpoints)}, "
+            f"compression_breakpoints={fl(self.compression_breakpoints)}, form={self.form!r})"
         )

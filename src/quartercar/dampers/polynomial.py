@@ -47,4 +47,4 @@ class Polynomial(MemorylessDamper):
         return np.zeros(0), np.zeros(1), self.coefficients[None, :].copy()
 
     def __repr__(self) -> str:
-        return f"Polynomial({list(self.coefficients)})"
+        return f"Polynomial({[float(a) for a in self.coefficients]})"
