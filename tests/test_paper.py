@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from quartercar import dampers, scenario
+from quartercar import scenario
 from quartercar.cli import main
 from quartercar.simulate import simulate
 from quartercar.studies import paper

@@ -140,8 +140,9 @@ class SimulationResult:
         if axes is None:
             fig, axes = plt.subplots(len(quantities), 1, sharex=True, figsize=(8, 2.2 * len(quantities)))
         axes = np.atleast_1d(axes)
+        label = kwargs.pop("label", self.label or None)
         for ax, q in zip(axes, quantities):
-            ax.plot(self.t, getattr(self, q), label=kwargs.pop("label", self.label or None), **kwargs)
+            ax.plot(self.t, getattr(self, q), label=label, **kwargs)
             ax.set_ylabel(f"{LABELS[q]} [{UNITS[q]}]")
             ax.grid(True, alpha=0.3)
         axes[-1].set_xlabel("Time [s]")
