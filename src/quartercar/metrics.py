@@ -69,16 +69,3 @@ def settling_time(t: np.ndarray, x: np.ndarray, band: float = 0.02, reference: f
         return float(t[0])
     k = outside[-1]
     return float(t[min(k + 1, t.size - 1)])
-
-
-def from_accumulators(acc: np.ndarray) -> dict:
-    """Metrics from the kernel's online accumulators ``(N_METRIC, 4)`` =
-    (max, min, sum of squares) per quantity, and the sample count in ``acc[0, 3]``."""
-    out = {}
-    n = acc[0, 3]  # the count is kept once, in row 0
-    for i, q in enumerate(QUANTITIES):
-        mx, mn, s2 = acc[i, :3]
-        out[f"peak_{q}"] = float(mx)
-        out[f"peak_abs_{q}"] = float(max(mx, -mn))
-        out[f"rms_{q}"] = float(np.sqrt(s2 / n)) if n > 0 else float("nan")
-    return out
