@@ -74,6 +74,14 @@ _A = np.array([
     [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
     [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
 ])
+# the same tableau as plain floats (compile-time constants of the kernel)
+C2, C3, C4, C5 = (float(_C[i]) for i in range(1, 5))
+A21 = float(_A[1, 0])
+A31, A32 = (float(a) for a in _A[2, :2])
+A41, A42, A43 = (float(a) for a in _A[3, :3])
+A51, A52, A53, A54 = (float(a) for a in _A[4, :4])
+A61, A62, A63, A64, A65 = (float(a) for a in _A[5, :5])
+B1, B3, B4, B5, B6 = (float(_A[6, j]) for j in (0, 2, 3, 4, 5))  # b2 = 0 (the FSAL row)
 E1, E3, E4, E5, E6, E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
 # Shampine's dense output (Hairer & Wanner, DOPRI5)
 D1 = -12715105075 / 11282082432
@@ -84,6 +92,7 @@ D6 = -1453857185 / 822651844
 D7 = 69997945 / 29380423
 
 MAX_STEPS = 50_000_000
+_LOG_ERR_MIN = math.log(1e-4)  # floor of the remembered error norm (Hairer's DOPRI5)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -236,7 +245,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     h_loc = 0.0  # step that ends at a located switching point (0: none)
     h_after = h  # proposal to resume with after a located step
     facmax = 5.0
-    err_old = 1e-4
+    log_err_old = _LOG_ERR_MIN  # log of the previous accepted step's error norm (floored)
     k_out = 0
     need_k1 = True
     seg_next = seg
@@ -265,14 +274,28 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         ts = t  # the road formula of the interval this step starts in
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
-        for st in range(0 if need_k1 else 1, 7):
-            for i in range(ny):
-                acc_i = 0.0
-                for j in range(st):
-                    acc_i += _A[st, j] * k[j, i]
-                yt[i] = y[i] + hs * acc_i
-            tst = t1 if st >= 5 else t + _C[st] * hs
-            rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
+        # (written out stage by stage: the compiler then folds the tableau's
+        # constants; measured faster than a loop over the rows of _A)
+        if need_k1:
+            rhs(t, ts, y, car, grav, kind, lp, seg, rp, k[0])
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A21 * k[0, i])
+        rhs(t + C2 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[1])
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A31 * k[0, i] + A32 * k[1, i])
+        rhs(t + C3 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[2])
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A41 * k[0, i] + A42 * k[1, i] + A43 * k[2, i])
+        rhs(t + C4 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[3])
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A51 * k[0, i] + A52 * k[1, i] + A53 * k[2, i] + A54 * k[3, i])
+        rhs(t + C5 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[4])
+        for i in range(ny):
+            yt[i] = y[i] + hs * (A61 * k[0, i] + A62 * k[1, i] + A63 * k[2, i] + A64 * k[3, i] + A65 * k[4, i])
+        rhs(t1, ts, yt, car, grav, kind, lp, seg, rp, k[5])
+        for i in range(ny):
+            yt[i] = y[i] + hs * (B1 * k[0, i] + B3 * k[2, i] + B4 * k[3, i] + B5 * k[4, i] + B6 * k[5, i])
+        rhs(t1, ts, yt, car, grav, kind, lp, seg, rp, k[6])
         need_k1 = False
         for i in range(ny):
             y1[i] = yt[i]
@@ -299,7 +322,10 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             facmax = 1.0
             continue
         # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation
-        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * err ** -0.17 * err_old ** 0.04))
+        # (one log and one exp: two pow calls measured ~10 % of a step)
+        lg = math.log(err)  # -inf for err = 0 (error_model numpy)
+        log_err = max(lg, _LOG_ERR_MIN)
+        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * math.exp(0.04 * log_err_old - 0.17 * lg)))
         facmax = 5.0
 
         # dense output coefficients
@@ -376,7 +402,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
 
         # accept the step: emit the grid points in [t, t1) (and t_end at the end)
         info[INFO_ACCEPTED] += 1
-        err_old = max(err, 1e-4)
+        log_err_old = log_err
         inv_hs = 1.0 / hs
         last = t1 >= t_end
         while k_out < n_out:
