@@ -74,14 +74,6 @@ _A = np.array([
     [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0.0],
     [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
 ])
-# the same tableau as plain floats (compile-time constants of the kernel)
-C2, C3, C4, C5 = (float(_C[i]) for i in range(1, 5))
-A21 = float(_A[1, 0])
-A31, A32 = (float(a) for a in _A[2, :2])
-A41, A42, A43 = (float(a) for a in _A[3, :3])
-A51, A52, A53, A54 = (float(a) for a in _A[4, :4])
-A61, A62, A63, A64, A65 = (float(a) for a in _A[5, :5])
-B1, B3, B4, B5, B6 = (float(_A[6, j]) for j in (0, 2, 3, 4, 5))  # b2 = 0 (the FSAL row)
 E1, E3, E4, E5, E6, E7 = 71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40
 # Shampine's dense output (Hairer & Wanner, DOPRI5)
 D1 = -12715105075 / 11282082432
@@ -274,28 +266,14 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         ts = t  # the road formula of the interval this step starts in
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
-        # (written out stage by stage: the compiler then folds the tableau's
-        # constants; measured faster than a loop over the rows of _A)
-        if need_k1:
-            rhs(t, ts, y, car, grav, kind, lp, seg, rp, k[0])
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A21 * k[0, i])
-        rhs(t + C2 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[1])
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A31 * k[0, i] + A32 * k[1, i])
-        rhs(t + C3 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[2])
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A41 * k[0, i] + A42 * k[1, i] + A43 * k[2, i])
-        rhs(t + C4 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[3])
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A51 * k[0, i] + A52 * k[1, i] + A53 * k[2, i] + A54 * k[3, i])
-        rhs(t + C5 * hs, ts, yt, car, grav, kind, lp, seg, rp, k[4])
-        for i in range(ny):
-            yt[i] = y[i] + hs * (A61 * k[0, i] + A62 * k[1, i] + A63 * k[2, i] + A64 * k[3, i] + A65 * k[4, i])
-        rhs(t1, ts, yt, car, grav, kind, lp, seg, rp, k[5])
-        for i in range(ny):
-            yt[i] = y[i] + hs * (B1 * k[0, i] + B3 * k[2, i] + B4 * k[3, i] + B5 * k[4, i] + B6 * k[5, i])
-        rhs(t1, ts, yt, car, grav, kind, lp, seg, rp, k[6])
+        for st in range(0 if need_k1 else 1, 7):
+            for i in range(ny):
+                acc_i = 0.0
+                for j in range(st):
+                    acc_i += _A[st, j] * k[j, i]
+                yt[i] = y[i] + hs * acc_i
+            tst = t1 if st >= 5 else t + _C[st] * hs
+            rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
         need_k1 = False
         for i in range(ny):
             y1[i] = yt[i]
