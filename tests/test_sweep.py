@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 import quartercar as qc
-from quartercar.batch import METRIC_COLUMNS, pack
+from quartercar.batch import METRIC_COLUMNS, metrics_frame, pack, run_packed
 from quartercar.errors import InputError
 from quartercar.simulate import initial_state
 from quartercar.studies import sweep as sw
@@ -182,6 +182,18 @@ def test_cli_sweep_writes_parquet(tmp_path):
     assert len(f) == 8 and list(f.columns[:3]) == ["k_s", "c_s", "peak_body_acc"]
     assert f["k_s"].between(15e3, 40e3).all() and f["c_s"].between(500, 6000).all()
     assert "wrote" in r.stdout
+    png = out.with_suffix(".png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f"wrote {png}" in r.stdout
+    png.unlink()
+    r = cli("sweep", str(ROOT / "examples" / "sweep_linear.toml"), "--samples", "8", "--out", str(out),
+            "--no-progress", "--no-plot")
+    assert r.returncode == 0 and not png.exists()
+
+
+def test_sweep_figure_units():
+    assert [sw.parameter_unit(n) for n in ("m_s", "k_t", "c_r2", "v_c1", "a0", "a1", "a3", "bump2_height",
+                                           "road_speed")] == ["kg", "N/m", "N s/m", "m/s", "N", "N s/m",
+                                                              "N (s/m)^3", "m", "-"]
 
 
 # --------------------------------------------------------------------------- resume
@@ -306,3 +318,62 @@ def test_cli_interrupted_then_resumed(tmp_path):
         car, law = sw.design_objects(sw.load_spec(spec_path).base, design, i)
         m = qc.simulate(car, law, qc.roads.paper_bump()).metrics()
         assert done.loc[i, "rms_body_acc"] == pytest.approx(m["rms_body_acc"], rel=1e-9)
+
+
+# --------------------------------------------------------------------------- road parameters
+def test_road_transformations_against_their_closed_forms():
+    t = np.linspace(0.0, 8.0, 8001)
+    roads = [qc.roads.paper_bump(), qc.roads.adams_step_bump() + qc.roads.sine(0.01, 2.0, 0.3, 1.0, 4.0)
+             + qc.roads.sampled([0.0, 1.0, 2.0], [0.0, 0.01, 0.0]) + qc.roads.step(6.0, 0.02)]
+    for r in roads:
+        np.testing.assert_allclose(r.scaled(-1.5).displacement(t), -1.5 * r.displacement(t), rtol=0, atol=1e-15)
+        fast = r.at_speed(1.7)
+        np.testing.assert_allclose(fast.displacement(t), r.displacement(1.7 * t), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(fast.velocity(t), 1.7 * r.velocity(1.7 * t), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(fast.breakpoints(), r.breakpoints() / 1.7, rtol=1e-15)
+    r = qc.roads.paper_bump()
+    assert r.bump_heights() == [0.11, 0.055]
+    assert r.with_bump_height(1, 0.02).bump_heights() == [0.11, 0.02]
+    with pytest.raises(InputError, match="'index' must be in 0..1"):
+        r.with_bump_height(2, 0.1)
+    with pytest.raises(InputError, match="'factor' must be positive"):
+        r.at_speed(0.0)
+
+
+def test_road_scale_doubles_every_metric_of_a_linear_car():
+    # superposition: a linear system starting from rest answers twice the road with twice the response
+    s = spec({"road_scale": {"values": [1.0, 2.0]}})
+    rows = metrics_frame(run_packed(sw.pack_design(s.base, s.design()), s.base.t_end)[0])
+    for c in METRIC_COLUMNS:
+        assert rows.loc[1, c] == pytest.approx(2.0 * rows.loc[0, c], rel=1e-6, abs=1e-12), c
+
+
+def test_road_parameter_rows_agree_with_single_runs(tmp_path):
+    params = {"road_scale": {"min": 0.5, "max": 1.5}, "road_speed": {"values": [0.8, 1.6]},
+              "bump2_height": {"min": 0.0, "max": 0.1}, "c_r1": {"min": 1000.0, "max": 3000.0}}
+    s = spec(params, 3, damper="piecewise", chunk_size=4)
+    frame = sw.run_sweep(s, tmp_path / "r.csv", progress=False)
+    d = s.design()
+    assert len(frame) == 6
+    for i in range(len(frame)):
+        car, law = sw.design_objects(s.base, d, i)
+        road = sw.design_road(s.base, d, i)
+        assert road.bump_heights()[1] == pytest.approx(d["bump2_height"][i] * d["road_scale"][i], rel=1e-15)
+        met = qc.simulate(car, law, road, s.base.t_end).metrics()
+        for c in METRIC_COLUMNS:
+            assert frame.loc[i, c] == pytest.approx(met[c], rel=1e-9, abs=1e-300), (i, c)
+    # a faster pass over the same bumps is a harsher ride
+    assert frame.loc[3:, "peak_abs_body_acc"].mean() > frame.loc[:2, "peak_abs_body_acc"].mean()
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"road_speed": {"min": 0.0, "max": 2.0}}, "'parameters.road_speed.min' must be positive"),
+    ({"bump3_height": {"values": [0.1]}}, "'parameters.bump3_height' is unknown"),
+    ({"road_scale": {"values": [1.0, float("nan")]}}, "'parameters.road_scale.values'"),
+])
+def test_bad_road_parameters_name_the_field(params, message):
+    with pytest.raises(InputError) as e:
+        spec(params, 4)
+    assert message in str(e.value) and "\n" not in str(e.value)
+    if "unknown" in message:
+        assert "road_scale, road_speed, bump1_height, bump2_height" in str(e.value)

@@ -39,6 +39,66 @@ class Road:
         )
         return Road(terms, self.tables + other.tables, f"{self.name}+{other.name}")
 
+    def scaled(self, factor: float) -> "Road":
+        """The same profile with every height times ``factor`` (dimensionless):
+        ``x_r(t) -> factor * x_r(t)`` (a negative factor turns bumps into dips)."""
+        f = real("factor", factor)
+        terms = []
+        for term in self.terms:
+            k = term[0]
+            if k == _k.COS_BUMP:
+                terms.append((k, term[1], term[2], term[3] * f))
+            elif k == _k.STEP:
+                terms.append((k, term[1], term[2] * f, term[3], term[4] * f))
+            elif k == _k.HEAVISIDE:
+                terms.append((k, term[1], term[2] * f))
+            elif k == _k.SINE:
+                terms.append((k, term[1] * f, *term[2:]))
+            else:  # TABLE: its heights live in self.tables
+                terms.append(term)
+        tables = tuple((t, tuple(x * f for x in xs)) for t, xs in self.tables)
+        return Road(tuple(terms), tables, self.name)
+
+    def at_speed(self, factor: float) -> "Road":
+        """The same profile passed ``factor`` times faster (> 0): ``x_r(t) -> x_r(factor t)``.
+
+        For a profile measured along the road at speed ``U`` this is the
+        profile at ``factor * U``: every event comes ``factor`` times earlier
+        and lasts ``1/factor`` as long.
+        """
+        f = positive("factor", factor)
+        terms = []
+        for term in self.terms:
+            k = term[0]
+            if k == _k.COS_BUMP:
+                terms.append((k, term[1] / f, term[2] / f, term[3]))
+            elif k == _k.STEP:
+                terms.append((k, term[1] / f, term[2], term[3] / f, term[4]))
+            elif k == _k.HEAVISIDE:
+                terms.append((k, term[1] / f, term[2]))
+            elif k == _k.SINE:
+                terms.append((k, term[1], term[2] * f, term[3], term[4] / f, term[5] / f))
+            else:
+                terms.append(term)
+        tables = tuple((tuple(t / f for t in ts), xs) for ts, xs in self.tables)
+        return Road(tuple(terms), tables, self.name)
+
+    def bump_heights(self) -> list[float]:
+        """Amplitudes (m) of the cosine bumps, in the order of the terms."""
+        return [float(term[3]) for term in self.terms if term[0] == _k.COS_BUMP]
+
+    def with_bump_height(self, index: int, height: float) -> "Road":
+        """The same road with cosine bump ``index`` (0-based, in term order) ``height`` m high."""
+        h = real("height", height)
+        where = [i for i, term in enumerate(self.terms) if term[0] == _k.COS_BUMP]
+        if not 0 <= index < len(where):
+            raise InputError(f"The parameter 'index' must be in 0..{len(where) - 1} (the road has "
+                             f"{len(where)} cosine bumps; got {index}).")
+        terms = list(self.terms)
+        k, t0, t1, _ = terms[where[index]]
+        terms[where[index]] = (k, t0, t1, h)
+        return Road(tuple(terms), self.tables, self.name)
+
     def kernel_params(self) -> np.ndarray:
         """Packed road for the kernel (layout in :mod:`quartercar.kernels.roads`)."""
         return self._packed.copy()

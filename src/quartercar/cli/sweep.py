@@ -11,7 +11,7 @@ from ..studies import sweep as _sweep
 def register(sub) -> None:
     p = sub.add_parser(
         "sweep", help="run a parameter sweep from a TOML spec, write one metrics row per variant",
-        description="Vary car and damper parameters (lists, ranges or a Latin hypercube) around a base scenario, "
+        description="Vary car, damper and road parameters (lists, ranges or a Latin hypercube) around a base scenario, "
                     "run every variant with the batched kernel and write the varied parameters and the metrics "
                     "(peak_body_acc, rms_body_acc, ... SI units) to CSV or Parquet. An interrupted sweep resumes "
                     "from the chunks kept in <out>.chunks/.")
@@ -21,6 +21,8 @@ def register(sub) -> None:
     p.add_argument("--scheduler", default=None,
                    help="Dask scheduler address, e.g. tcp://127.0.0.1:8786 (default: run here, on all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-plot", action="store_true",
+                   help="skip the figure <out>.png (metric against each parameter, comfort against road holding)")
     p.set_defaults(func=run)
 
 
@@ -30,6 +32,10 @@ def run(a: argparse.Namespace) -> int:
     failed = int((frame["status"] != 0).sum())
     print(f"wrote {a.out} ({len(frame)} variants, {len(spec.names)} parameters: {', '.join(spec.names)}"
           + (f"; {failed} failed, NaN metrics" if failed else "") + ")")
+    if not a.no_plot:
+        png = a.out.with_suffix(".png")
+        _sweep.plot_sweep(frame, spec.names, png)
+        print(f"wrote {png}")
     best = frame["rms_body_acc"].idxmin()
     print("  lowest rms_body_acc {:.5g} m/s^2 at {}".format(
         frame.loc[best, "rms_body_acc"], ", ".join(f"{n} = {frame.loc[best, n]:.6g}" for n in spec.names)))

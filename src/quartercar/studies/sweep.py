@@ -40,7 +40,14 @@ Parameter names
   compression coefficients, band 1 being the lowest speed; ``v_r1 ..``,
   ``v_c1 ..`` the band edges (positive speeds, m/s);
 * polynomial damper (Eq. 4): ``a0 .. aN`` (a higher index than the base law
-  has adds that term with a zero base coefficient).
+  has adds that term with a zero base coefficient);
+* road (:class:`~quartercar.roads.Road`): ``road_scale`` multiplies every
+  height of the base road (dimensionless; negative turns bumps into dips),
+  ``road_speed`` passes the same profile that many times faster (> 0;
+  events come earlier and last shorter, :meth:`Road.at_speed`), and
+  ``bump1_height, bump2_height, ..`` set the height (m) of the base road's
+  cosine bumps in their order (the paper bump has two). Heights are set
+  first, then the scale, then the speed.
 
 Values are checked with the same rules as the objects (masses and stiffnesses
 positive, damping coefficients non-negative, polynomial coefficients finite).
@@ -86,6 +93,8 @@ from ..simulate import SolverOptions
 from ..vehicle import QuarterCar
 
 CAR_FIELDS = ("m_s", "m_u", "k_s", "k_t", "c_t")
+ROAD_FIELDS = ("road_scale", "road_speed")
+_BUMP_NAME = re.compile(r"bump([1-9]\d*)_height")
 _CAR_RULES = {"m_s": positive, "m_u": positive, "k_s": positive, "k_t": positive, "c_t": non_negative}
 _SPEC_KEYS = {"base", "sweep", "parameters", "optimise", "pareto"}
 _BASE_KEYS = {"scenario", "damper", "car", "road", "simulation", "dampers"}
@@ -172,7 +181,7 @@ class Target:
     """Where a named parameter goes: a column of ``car`` or ``lp``, or the law object."""
 
     name: str
-    where: str  # "car" | "lp" | "object"
+    where: str  # "car" | "lp" | "object" | "road"
     column: int = -1
     rule: object = None  # check(name, value) raising InputError
     field: str = ""  # object path: key in to_dict(), index into a list (or -1)
@@ -197,11 +206,17 @@ def _damper_names(law: Damper) -> dict[str, tuple[str, int]]:
     return {}
 
 
-def _allowed(law: Damper) -> list[str]:
+def _road_names(road: Road | None) -> list[str]:
+    if road is None:
+        return []
+    return [*ROAD_FIELDS, *(f"bump{i + 1}_height" for i in range(len(road.bump_heights())))]
+
+
+def _allowed(law: Damper, road: Road | None = None) -> list[str]:
     names = list(CAR_FIELDS) + list(_damper_names(law))
     if isinstance(law, _dampers.Polynomial):
         names.append("a<k> for any k")
-    return names
+    return names + _road_names(road)
 
 
 def extend_law(law: Damper, names) -> Damper:
@@ -215,14 +230,21 @@ def extend_law(law: Damper, names) -> Damper:
     return _dampers.Polynomial(np.concatenate([law.coefficients, np.zeros(need - law.coefficients.size)]))
 
 
-def target(law: Damper, name: str) -> Target:
-    """Resolve a parameter name for the base law (see the module docstring)."""
+def target(law: Damper, name: str, road: Road | None = None) -> Target:
+    """Resolve a parameter name for the base law and road (see the module docstring;
+    without ``road`` no road parameter is accepted)."""
     if name in CAR_FIELDS:
         return Target(name, "car", CAR_FIELDS.index(name), _CAR_RULES[name])
+    if road is not None and name in _road_names(road):
+        if name == "road_scale":
+            return Target(name, "road", -1, real, name)
+        if name == "road_speed":
+            return Target(name, "road", -1, positive, name)
+        return Target(name, "road", -1, real, "bump_height", int(_BUMP_NAME.fullmatch(name).group(1)) - 1)
     names = _damper_names(law)
     if name not in names:
         raise InputError(f"The parameter 'parameters.{name}' is unknown for a {law.name} damper "
-                         f"(allowed: {', '.join(_allowed(law))}).")
+                         f"{'and this road ' if road is not None else ''}(allowed: {', '.join(_allowed(law, road))}).")
     key, idx = names[name]
     spec_kind, lp = law.kernel_spec()
     if isinstance(law, _dampers.Linear):
@@ -280,9 +302,12 @@ def pack_design(base: Base, design: dict[str, np.ndarray]) -> PackedBatch:
     names = list(design)
     n = len(next(iter(design.values()))) if design else 1
     law = extend_law(base.damper, names)
-    targets = [target(law, nm) for nm in names]
+    targets = [target(law, nm, base.road) for nm in names]
     for t in targets:
         check_values(t, design[t.name])
+    road = base.road
+    if any(t.where == "road" for t in targets):
+        road = [design_road(base, design, i) for i in range(n)]
     obj = [t for t in targets if t.where == "object"]
     if obj:
         d0 = law.to_dict()
@@ -290,16 +315,21 @@ def pack_design(base: Base, design: dict[str, np.ndarray]) -> PackedBatch:
         for i in range(n):
             d = copy.deepcopy(d0)
             for t in targets:
-                if t.where == "car":
+                if t.where in ("car", "road"):
                     continue
                 if t.index < 0:
                     d[t.field] = float(design[t.name][i])
                 else:
                     d[t.field][t.index] = float(design[t.name][i])
             laws.append(_dampers.from_dict(d))
-        packed = pack(base.car, laws, base.road, initial="rest", gravity=base.gravity)
+        packed = pack(base.car, laws, road, initial="rest", gravity=base.gravity)
+    elif isinstance(road, list):
+        packed = pack(base.car, law, road, initial="rest", gravity=base.gravity)
+        for t in targets:
+            if t.where == "lp":
+                packed.lp[:, t.column] = design[t.name]
     else:
-        packed = _repeat(pack(base.car, law, base.road, initial="rest", gravity=base.gravity), n)
+        packed = _repeat(pack(base.car, law, road, initial="rest", gravity=base.gravity), n)
         for t in targets:
             if t.where == "lp":
                 packed.lp[:, t.column] = design[t.name]
@@ -312,7 +342,8 @@ def pack_design(base: Base, design: dict[str, np.ndarray]) -> PackedBatch:
             raise InputError("Sweeps with initial = 'equilibrium' need a memoryless damper law.")
         g = packed.grav
         ms, mu, ks, kt = packed.car[:, 0], packed.car[:, 1], packed.car[:, 2], packed.car[:, 3]
-        xr0 = float(base.road.displacement(0.0)[0])
+        xr0 = (np.array([float(r.displacement(0.0)[0]) for r in road]) if isinstance(road, list)
+               else float(road.displacement(0.0)[0]))
         packed.y0[:, 2] = xr0 - (ms + mu) * g / kt
         packed.y0[:, 0] = packed.y0[:, 2] - (_rest_force(packed.lp) + ms * g) / ks
     return packed
@@ -324,7 +355,9 @@ def design_objects(base: Base, design: dict[str, np.ndarray], i: int) -> tuple[Q
     car = {f: getattr(base.car, f) for f in CAR_FIELDS}
     d = law.to_dict()
     for name, vals in design.items():
-        t = target(law, name)
+        t = target(law, name, base.road)
+        if t.where == "road":
+            continue
         if t.where == "car":
             car[name] = float(vals[i])
         elif t.index < 0:
@@ -332,6 +365,21 @@ def design_objects(base: Base, design: dict[str, np.ndarray], i: int) -> tuple[Q
         else:
             d[t.field][t.index] = float(vals[i])
     return QuarterCar(**car), _dampers.from_dict(d)
+
+
+def design_road(base: Base, design: dict[str, np.ndarray], i: int) -> Road:
+    """The road of variant ``i``: the base road with the design's bump heights,
+    then ``road_scale``, then ``road_speed`` applied."""
+    road = base.road
+    vals = {n: float(v[i]) for n, v in design.items() if n in ROAD_FIELDS or _BUMP_NAME.fullmatch(n)}
+    for name, v in vals.items():
+        if (m := _BUMP_NAME.fullmatch(name)) is not None:
+            road = road.with_bump_height(int(m.group(1)) - 1, v)
+    if "road_scale" in vals:
+        road = road.scaled(vals["road_scale"])
+    if "road_speed" in vals:
+        road = road.at_speed(vals["road_speed"])
+    return road
 
 
 # --------------------------------------------------------------------------- the spec
@@ -365,7 +413,7 @@ def _positive_int(name: str, v) -> int:
     return int(v)
 
 
-def parameter_from_dict(name: str, spec, law: Damper) -> Parameter:
+def parameter_from_dict(name: str, spec, law: Damper, road: Road | None = None) -> Parameter:
     """Parse ``[parameters.<name>]`` and check its values against the law's rules."""
     label = f"parameters.{name}"
     if not isinstance(spec, dict):
@@ -374,7 +422,7 @@ def parameter_from_dict(name: str, spec, law: Damper) -> Parameter:
     if unknown:
         raise InputError(f"Unknown key(s) in [{label}]: {', '.join(sorted(unknown))} "
                          f"(allowed: {', '.join(sorted(_PARAM_KEYS))}).")
-    t = target(extend_law(law, [name]), name)
+    t = target(extend_law(law, [name]), name, road)
     log = spec.get("log", False)
     if not isinstance(log, bool):
         raise InputError(f"The parameter '{label}.log' must be true or false.")
@@ -474,7 +522,7 @@ def spec_from_dict(data: dict, root: Path = Path("."), samples: int | None = Non
     params = data.get("parameters") or {}
     if not isinstance(params, dict) or not params:
         raise InputError("The spec needs at least one [parameters.<name>] table.")
-    plist = [parameter_from_dict(name, p, base.damper) for name, p in params.items()]
+    plist = [parameter_from_dict(name, p, base.damper, base.road) for name, p in params.items()]
     base.damper = extend_law(base.damper, [p.name for p in plist])
     if samples is not None:
         n_s = _positive_int("--samples", samples)
@@ -664,3 +712,70 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler=None, progress: boo
 
 __all__ = ["Base", "SweepSpec", "Parameter", "Target", "load_spec", "spec_from_dict", "base_from_dict", "target",
            "pack_design", "design_objects", "run_sweep", "run_chunk", "connect", "chunk_dir", "CAR_FIELDS"]
+
+
+# --------------------------------------------------------------------------- figure
+def parameter_unit(name: str) -> str:
+    """SI unit of a sweep parameter name (for axis labels)."""
+    if name in ("m_s", "m_u"):
+        return "kg"
+    if name in ("k_s", "k_t"):
+        return "N/m"
+    if name in ("c_t", "c_s", "c") or re.fullmatch(r"c_[rc]\d+", name):
+        return "N s/m"
+    if re.fullmatch(r"v_[rc]\d+", name):
+        return "m/s"
+    if (m := re.fullmatch(r"a(\d+)", name)) is not None:
+        k = int(m.group(1))
+        return "N" if k == 0 else ("N s/m" if k == 1 else f"N (s/m)^{k}")
+    if _BUMP_NAME.fullmatch(name):
+        return "m"
+    return "-"
+
+
+def plot_sweep(frame, names: list[str], path: str | Path, metric: str = "rms_body_acc") -> None:
+    """Figure of a sweep: ``metric`` against each varied parameter (up to four),
+    and comfort (RMS body acceleration) against road holding (RMS tyre force).
+
+    Scatter for up to 5,000 variants, hexagonal-bin counts above that.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
+
+    from ..io import save_figure
+
+    shown = names[:4]
+    ok = frame["status"] == 0
+    f = frame[ok]
+    big = len(f) > 5000
+    fig, axes = plt.subplots(1, len(shown) + 1, figsize=(3.6 * (len(shown) + 1), 3.4), squeeze=False)
+    label = {"rms_body_acc": "RMS body acceleration (m/s$^2$)", "peak_body_acc": "peak body acceleration (m/s$^2$)"}
+    for ax, name in zip(axes[0], shown):
+        x, y = f[name].to_numpy(), f[metric].to_numpy()
+        if big:
+            ax.hexbin(x, y, gridsize=50, bins="log", cmap="viridis", mincnt=1)
+        else:
+            ax.plot(x, y, ".", ms=3, alpha=0.7)
+        ax.xaxis.set_major_locator(MaxNLocator(4))
+        ax.set_xlabel(f"{name} ({parameter_unit(name)})")
+        ax.set_ylabel(label.get(metric, metric))
+        ax.grid(alpha=0.3)
+    ax = axes[0, -1]
+    x, y = f["rms_tyre_force"].to_numpy(), f["rms_body_acc"].to_numpy()
+    if big:
+        hb = ax.hexbin(x, y, gridsize=60, bins="log", cmap="viridis", mincnt=1)
+        fig.colorbar(hb, ax=ax, label="variants per bin")
+    else:
+        sc = ax.scatter(x, y, c=f[names[0]].to_numpy(), s=8, cmap="viridis")
+        fig.colorbar(sc, ax=ax, label=f"{names[0]} ({parameter_unit(names[0])})")
+    ax.set_xlabel("RMS tyre force (N)")
+    ax.set_ylabel("RMS body acceleration (m/s$^2$)")
+    ax.set_title("comfort vs road holding", fontsize=10)
+    ax.grid(alpha=0.3)
+    fig.suptitle(f"sweep: {len(f)} variants" + (f" ({int((~ok).sum())} failed, not shown)" if (~ok).any() else ""),
+                 fontsize=11)
+    fig.tight_layout()
+    save_figure(fig, path)
