@@ -377,3 +377,44 @@ def test_bad_road_parameters_name_the_field(params, message):
     assert message in str(e.value) and "\n" not in str(e.value)
     if "unknown" in message:
         assert "road_scale, road_speed, bump1_height, bump2_height" in str(e.value)
+
+
+# --------------------------------------------------------------------------- damper_scale
+@pytest.mark.parametrize("damper, extra", [
+    ("piecewise", {"c_c2": {"values": [500.0, 900.0]}}),
+    ("polynomial", {}),
+    ("linear", {"k_s": {"values": [20e3]}}),
+])
+def test_damper_scale_rows_agree_with_scaled_laws(tmp_path, damper, extra):
+    s = spec({"damper_scale": {"min": 0.3, "max": 3.0}, **extra}, 3, damper=damper)
+    frame = sw.run_sweep(s, tmp_path / "r.csv", progress=False)
+    d = s.design()
+    for i in range(len(frame)):
+        car, law = sw.design_objects(s.base, d, i)
+        _, unscaled = sw.design_objects(s.base, {k: v for k, v in d.items() if k != "damper_scale"}, i)
+        v = np.linspace(-1.2, 1.2, 41)
+        np.testing.assert_allclose(law.force(v), d["damper_scale"][i] * unscaled.force(v), rtol=1e-12)
+        met = qc.simulate(car, law, s.base.road, s.base.t_end).metrics()
+        for c in METRIC_COLUMNS:
+            assert frame.loc[i, c] == pytest.approx(met[c], rel=1e-9, abs=1e-300), (i, c)
+
+
+def test_damper_scale_of_a_linear_law_is_its_coefficient_and_lookups_scale_too(tmp_path):
+    a = spec({"damper_scale": {"values": [0.5, 2.0]}})
+    b = spec({"c_s": {"values": [1750.0, 7000.0]}})
+    ra = metrics_frame(run_packed(sw.pack_design(a.base, a.design()), 10.0)[0])
+    rb = metrics_frame(run_packed(sw.pack_design(b.base, b.design()), 10.0)[0])
+    pd.testing.assert_frame_equal(ra, rb)  # same kernel inputs, same bits
+    base = sw.Base(qc.QuarterCar.paper(), qc.dampers.Lookup([-1.0, -0.1, 0.0, 0.1, 1.0],
+                                                             [-2000.0, -300.0, 0.0, 500.0, 3000.0]),
+                   qc.roads.paper_bump())
+    design = {"damper_scale": np.array([0.7, 1.4])}
+    rows = metrics_frame(run_packed(sw.pack_design(base, design), 10.0)[0])
+    for i in range(2):
+        car, law = sw.design_objects(base, design, i)
+        np.testing.assert_allclose(law.force([-0.5, 0.05, 0.7]),
+                                   design["damper_scale"][i] * base.damper.force([-0.5, 0.05, 0.7]), rtol=1e-12)
+        met = qc.simulate(car, law, base.road, 10.0).metrics()
+        assert rows.loc[i, "rms_body_acc"] == pytest.approx(met["rms_body_acc"], rel=1e-9)
+    with pytest.raises(InputError, match="'parameters.damper_scale.values' cannot be negative"):
+        spec({"damper_scale": {"values": [1.0, -0.5]}})

@@ -41,6 +41,9 @@ Parameter names
   ``v_c1 ..`` the band edges (positive speeds, m/s);
 * polynomial damper (Eq. 4): ``a0 .. aN`` (a higher index than the base law
   has adds that term with a zero base coefficient);
+* any memoryless damper (linear, piecewise, polynomial, lookup):
+  ``damper_scale`` multiplies its whole force characteristic
+  (dimensionless, >= 0; "how much harder or softer than this damper");
 * road (:class:`~quartercar.roads.Road`): ``road_scale`` multiplies every
   height of the base road (dimensionless; negative turns bumps into dips),
   ``road_speed`` passes the same profile that many times faster (> 0;
@@ -94,6 +97,9 @@ from ..vehicle import QuarterCar
 
 CAR_FIELDS = ("m_s", "m_u", "k_s", "k_t", "c_t")
 ROAD_FIELDS = ("road_scale", "road_speed")
+#: force-carrying keys of each memoryless law's to_dict() (what damper_scale multiplies)
+_FORCE_KEYS = {"linear": ("c",), "piecewise": ("rebound", "compression"), "polynomial": ("coefficients",),
+               "lookup": ("force",)}
 _BUMP_NAME = re.compile(r"bump([1-9]\d*)_height")
 _CAR_RULES = {"m_s": positive, "m_u": positive, "k_s": positive, "k_t": positive, "c_t": non_negative}
 _SPEC_KEYS = {"base", "sweep", "parameters", "optimise", "pareto"}
@@ -214,6 +220,8 @@ def _road_names(road: Road | None) -> list[str]:
 
 def _allowed(law: Damper, road: Road | None = None) -> list[str]:
     names = list(CAR_FIELDS) + list(_damper_names(law))
+    if law.to_dict()["type"] in _FORCE_KEYS:
+        names.append("damper_scale")
     if isinstance(law, _dampers.Polynomial):
         names.append("a<k> for any k")
     return names + _road_names(road)
@@ -241,6 +249,8 @@ def target(law: Damper, name: str, road: Road | None = None) -> Target:
         if name == "road_speed":
             return Target(name, "road", -1, positive, name)
         return Target(name, "road", -1, real, "bump_height", int(_BUMP_NAME.fullmatch(name).group(1)) - 1)
+    if name == "damper_scale" and law.to_dict()["type"] in _FORCE_KEYS:
+        return Target(name, "scale", -1, non_negative, name)
     names = _damper_names(law)
     if name not in names:
         raise InputError(f"The parameter 'parameters.{name}' is unknown for a {law.name} damper "
@@ -315,7 +325,7 @@ def pack_design(base: Base, design: dict[str, np.ndarray]) -> PackedBatch:
         for i in range(n):
             d = copy.deepcopy(d0)
             for t in targets:
-                if t.where in ("car", "road"):
+                if t.where in ("car", "road", "scale"):
                     continue
                 if t.index < 0:
                     d[t.field] = float(design[t.name][i])
@@ -336,6 +346,11 @@ def pack_design(base: Base, design: dict[str, np.ndarray]) -> PackedBatch:
     for t in targets:
         if t.where == "car":
             packed.car[:, t.column] = design[t.name]
+        elif t.where == "scale":  # every force coefficient C_ik of the kind-0 layout
+            nseg, deg = int(packed.lp[0, 0]), int(packed.lp[0, 1])
+            first = 2 + (nseg - 1)
+            cols = [first + i * (deg + 2) + 1 + k for i in range(nseg) for k in range(deg + 1)]
+            packed.lp[:, cols] *= design[t.name][:, None]
     if base.initial == "equilibrium":
         # simulate.initial_state, vectorised: x_u = x_r(0) - (m_s+m_u) g / k_t, x_s = x_u - (f(0) + m_s g) / k_s
         if not np.all(packed.kind == KIND_SEGMENTS):  # pragma: no cover - only memoryless laws exist
@@ -356,7 +371,7 @@ def design_objects(base: Base, design: dict[str, np.ndarray], i: int) -> tuple[Q
     d = law.to_dict()
     for name, vals in design.items():
         t = target(law, name, base.road)
-        if t.where == "road":
+        if t.where in ("road", "scale"):
             continue
         if t.where == "car":
             car[name] = float(vals[i])
@@ -364,6 +379,10 @@ def design_objects(base: Base, design: dict[str, np.ndarray], i: int) -> tuple[Q
             d[t.field] = float(vals[i])
         else:
             d[t.field][t.index] = float(vals[i])
+    if "damper_scale" in design:
+        f = float(design["damper_scale"][i])
+        for key in _FORCE_KEYS[d["type"]]:
+            d[key] = [x * f for x in d[key]] if isinstance(d[key], list) else d[key] * f
     return QuarterCar(**car), _dampers.from_dict(d)
 
 
