@@ -85,3 +85,15 @@ def test_damper_file_round_trip(tmp_path):
     assert main(["simulate", "--damper-file", str(f), "--t-end", "1", "--out", str(out)]) == 0
     ref = qc.simulate(qc.QuarterCar.paper(), law, qc.roads.paper_bump(), 1.0)
     assert np.allclose(pd.read_csv(out)["damper_force"], ref.damper_force, rtol=1e-8, atol=1e-6)
+
+
+def test_first_run_says_it_compiles(tmp_path, monkeypatch, cli):
+    import quartercar.kernels as kernels
+
+    out = tmp_path / "r.csv"
+    monkeypatch.setattr(kernels, "is_cached", lambda: False)
+    r = cli("simulate", "--t-end", "0.5", "--out", out)
+    assert r.returncode == 0 and "first run after installing: compiling the simulation kernel" in r.stderr
+    monkeypatch.setattr(kernels, "is_cached", lambda: True)
+    r = cli("simulate", "--t-end", "0.5", "--out", out)
+    assert r.returncode == 0 and "compiling" not in r.stderr

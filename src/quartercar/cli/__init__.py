@@ -16,6 +16,8 @@ from ..errors import InputError, SimulationError
 
 #: sub-command modules, in the order ``--help`` lists them
 COMMANDS = ("paper", "simulate", "frf", "validate", "fit", "dyno", "sweep", "optimise")
+#: sub-commands that run the compiled integrator
+_KERNEL_COMMANDS = {"paper", "simulate", "frf", "validate", "dyno", "sweep", "optimise"}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -38,6 +40,12 @@ def _version() -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command in _KERNEL_COMMANDS:
+        from ..kernels import is_cached
+
+        if not is_cached():
+            print(f"quartercar {args.command}: first run after installing: compiling the simulation kernel "
+                  "(up to about a minute; cached for later runs)", file=sys.stderr, flush=True)
     try:
         return int(args.func(args) or 0)
     except InputError as e:

@@ -28,3 +28,10 @@ def _drop_stale_caches() -> None:
 
 
 _drop_stale_caches()
+
+
+def is_cached() -> bool:
+    """True if the integrator's compiled code is in Numba's on-disk cache (so a
+    first call loads it in well under a second instead of compiling it)."""
+    cache = _Path(__file__).parent / "__pycache__"
+    return any(cache.glob("integrator.integrate-*.nbi"))
