@@ -45,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
 
         if not is_cached():
             print(f"quartercar {args.command}: first run after installing: compiling the simulation kernel "
-                  "(up to about a minute; cached for later runs)", file=sys.stderr, flush=True)
+                  "(a minute or two; cached for later runs)", file=sys.stderr, flush=True)
     try:
         return int(args.func(args) or 0)
     except InputError as e:
