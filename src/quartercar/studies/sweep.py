@@ -187,7 +187,7 @@ class Target:
     """Where a named parameter goes: a column of ``car`` or ``lp``, or the law object."""
 
     name: str
-    where: str  # "car" | "lp" | "object" | "road"
+    where: str  # "car" | "lp" | "object" | "road" | "scale" (damper_scale)
     column: int = -1
     rule: object = None  # check(name, value) raising InputError
     field: str = ""  # object path: key in to_dict(), index into a list (or -1)
@@ -244,13 +244,9 @@ def target(law: Damper, name: str, road: Road | None = None) -> Target:
     if name in CAR_FIELDS:
         return Target(name, "car", CAR_FIELDS.index(name), _CAR_RULES[name])
     if road is not None and name in _road_names(road):
-        if name == "road_scale":
-            return Target(name, "road", -1, real, name)
-        if name == "road_speed":
-            return Target(name, "road", -1, positive, name)
-        return Target(name, "road", -1, real, "bump_height", int(_BUMP_NAME.fullmatch(name).group(1)) - 1)
+        return Target(name, "road", -1, positive if name == "road_speed" else real)  # applied by design_road
     if name == "damper_scale" and law.to_dict()["type"] in _FORCE_KEYS:
-        return Target(name, "scale", -1, non_negative, name)
+        return Target(name, "scale", -1, non_negative)
     names = _damper_names(law)
     if name not in names:
         raise InputError(f"The parameter 'parameters.{name}' is unknown for a {law.name} damper "
@@ -333,13 +329,9 @@ def pack_design(base: Base, design: dict[str, np.ndarray]) -> PackedBatch:
                     d[t.field][t.index] = float(design[t.name][i])
             laws.append(_dampers.from_dict(d))
         packed = pack(base.car, laws, road, initial="rest", gravity=base.gravity)
-    elif isinstance(road, list):
-        packed = pack(base.car, law, road, initial="rest", gravity=base.gravity)
-        for t in targets:
-            if t.where == "lp":
-                packed.lp[:, t.column] = design[t.name]
     else:
-        packed = _repeat(pack(base.car, law, road, initial="rest", gravity=base.gravity), n)
+        packed = (pack(base.car, law, road, initial="rest", gravity=base.gravity) if isinstance(road, list)
+                  else _repeat(pack(base.car, law, road, initial="rest", gravity=base.gravity), n))
         for t in targets:
             if t.where == "lp":
                 packed.lp[:, t.column] = design[t.name]
