@@ -106,9 +106,8 @@ def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
     xr, xrd = road_eval(rp, t, ts)
     d = y[0] - y[2]
     tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
-    if seg >= 0:
-        f = law_force(kind, lp, seg, y)
-    else:  # Filippov: v' = 0  =>  f = -(k_s d / m_s + (k_s d + F_t) / m_u) / (1/m_s + 1/m_u)
+    f = law_force(kind, lp, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
+    if seg < 0:  # Filippov: v' = 0  =>  f = -(k_s d / m_s + (k_s d + F_t) / m_u) / (1/m_s + 1/m_u)
         f = -(ks * d / ms + (ks * d + tyre) / mu) / (1.0 / ms + 1.0 / mu)
     dy[0] = y[1]
     dy[1] = (-ks * d - f) * ims - grav

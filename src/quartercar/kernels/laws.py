@@ -36,15 +36,25 @@ a new kind, a force, a state derivative (``law_state_rhs``) and its segments.
 Kernel layout: kind 0 parameters reach the kernels as a 1-D array, every other
 kind as a 2-D array of one row (:func:`as_kernel_params`). Numba compiles the
 integrator once per layout, so the memoryless hot path carries none of the
-hysteresis code (a runtime branch on ``kind`` there measured 2.5x slower).
+hysteresis code (a runtime branch on ``kind`` there measured 2.5x slower), and
+the memoryless integrator does not even compile it (see ``_stateful_force``).
 """
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from numba import njit
 from numba.core import types
+from numba.core.errors import NumbaIRAssumptionWarning
 from numba.extending import overload
+
+# Inlining the stateful laws' overloads (typed inlining of code with branches and
+# loops) trips a pedantic scope check of Numba's SSA pass on the inlined helper
+# variables; the compiled code is checked against solve_ivp by the tests. Silence
+# that check for these variables only.
+warnings.filterwarnings("ignore", message=r"variable '_stateful_", category=NumbaIRAssumptionWarning)
 
 KIND_SEGMENTS = 0
 KIND_TABLE2D = 1
@@ -135,10 +145,12 @@ def law_segment_of(kind, p, s):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _poly(p, base, d, x):
-    """``sum_k p[base + k] x^k`` (Horner)."""
+    """``sum_k p[0, base + k] x^k`` (Horner). The laws other than kind 0 index their
+    (1, P) parameter row in place: a row view ``p[0]`` costs an atomic reference
+    count per call."""
     f = 0.0
     for k in range(d, -1, -1):
-        f = f * x + p[base + k]
+        f = f * x + p[0, base + k]
     return f
 
 
@@ -147,7 +159,7 @@ def _poly_deriv(p, base, d, x):
     """Derivative of :func:`_poly` with respect to ``x``."""
     g = 0.0
     for k in range(d, 0, -1):
-        g = g * x + k * p[base + k]
+        g = g * x + k * p[0, base + k]
     return g
 
 
@@ -159,7 +171,7 @@ def _cell(p, off, n, s):
     hi = n - 2
     while lo < hi:
         mid = (lo + hi + 1) // 2
-        if p[off + mid] <= s:
+        if p[0, off + mid] <= s:
             lo = mid
         else:
             hi = mid - 1
@@ -169,50 +181,103 @@ def _cell(p, off, n, s):
 @njit(cache=True, error_model="numpy", inline="always")
 def _table2d(p, d, v):
     """Bilinear ``F(d, v)`` of a kind-1 table (``d`` clamped, ``v`` extrapolated)."""
-    nx = int(p[0])
-    nv = int(p[1])
+    nx = int(p[0, 0])
+    nv = int(p[0, 1])
     ox = 2
     ov = 2 + nx
     of = 2 + nx + nv
-    if d < p[ox]:
-        d = p[ox]
-    elif d > p[ox + nx - 1]:
-        d = p[ox + nx - 1]
+    if d < p[0, ox]:
+        d = p[0, ox]
+    elif d > p[0, ox + nx - 1]:
+        d = p[0, ox + nx - 1]
     i = _cell(p, ox, nx, d)
     j = _cell(p, ov, nv, v)
-    tx = (d - p[ox + i]) / (p[ox + i + 1] - p[ox + i])
-    tv = (v - p[ov + j]) / (p[ov + j + 1] - p[ov + j])
-    f00 = p[of + i * nv + j]
-    f01 = p[of + i * nv + j + 1]
-    f10 = p[of + (i + 1) * nv + j]
-    f11 = p[of + (i + 1) * nv + j + 1]
+    tx = (d - p[0, ox + i]) / (p[0, ox + i + 1] - p[0, ox + i])
+    tv = (v - p[0, ov + j]) / (p[0, ov + j + 1] - p[0, ov + j])
+    f00 = p[0, of + i * nv + j]
+    f01 = p[0, of + i * nv + j + 1]
+    f10 = p[0, of + (i + 1) * nv + j]
+    f11 = p[0, of + (i + 1) * nv + j + 1]
     return (1.0 - tx) * ((1.0 - tv) * f00 + tv * f01) + tx * ((1.0 - tv) * f10 + tv * f11)
 
 
+# Reference counts: Numba takes a reference to each array argument of an inlined
+# function and releases it after the argument's last use. When that last use lies
+# in several branches (here: per law kind), the releases are not paired with the
+# take by LLVM's reference-count pruning, and every call pays atomic increments:
+# 43 % of the Maxwell law's run time in a profile. So the two functions below read
+# ``y`` before the kind branches and ``p`` once after them (``+ 0.0 * p[0, 0]``),
+# which leaves one take and one release that the pruning removes; the rhs calls
+# law_force outside any branch for the same reason. Measured on the paper bump:
+# Maxwell 2.96x -> 1.41x, Bouc-Wen 3.25x -> 1.46x the polynomial law.
 @njit(cache=True, error_model="numpy", inline="always")
 def _other_force(kind, p, y):
     """Force of the laws other than kind 0 (compiled only into the 2-D layout's integrator)."""
+    d = y[0] - y[2]
+    v = y[1] - y[3]
+    z = y[4] if y.size > 4 else 0.0
     if kind == KIND_MAXWELL:
-        return _poly(p, 2, int(p[1]), y[4])
-    if kind == KIND_BOUCWEN:
-        return _poly(p, 6, int(p[5]), y[1] - y[3]) + p[0] * y[4]
-    if kind == KIND_TABLE2D:
-        return _table2d(p, y[0] - y[2], y[1] - y[3])
-    return np.nan
+        f = _poly(p, 2, int(p[0, 1]), z)
+    elif kind == KIND_BOUCWEN:
+        f = _poly(p, 6, int(p[0, 5]), v) + p[0, 0] * z
+    elif kind == KIND_TABLE2D:
+        f = _table2d(p, d, v)
+    else:
+        f = np.nan
+    return f + 0.0 * p[0, 0]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _other_state_rhs(kind, p, y, dy):
+def _other_state_rhs(kind, p, y):
+    """Derivative of the internal state ``z`` of the laws other than kind 0 (0 for none)."""
+    v = y[1] - y[3]
+    z = y[4] if y.size > 4 else 0.0
     if kind == KIND_MAXWELL:
         # series spring k_h and dashpot g carry the same force: F' = k_h (v - z) = g'(z) z'
-        gp = _poly_deriv(p, 2, int(p[1]), y[4])
-        dy[4] = p[0] * ((y[1] - y[3]) - y[4]) / gp
+        zd = p[0, 0] * (v - z) / _poly_deriv(p, 2, int(p[0, 1]), z)
     elif kind == KIND_BOUCWEN:
-        v = y[1] - y[3]
-        z = y[4]
         az = abs(z)
-        zn1 = 1.0 if p[4] == 1.0 else az ** (p[4] - 1.0)
-        dy[4] = p[1] * v - p[2] * abs(v) * zn1 * z - p[3] * v * zn1 * az
+        zn1 = 1.0 if p[0, 4] == 1.0 else az ** (p[0, 4] - 1.0)
+        zd = p[0, 1] * v - p[0, 2] * abs(v) * zn1 * z - p[0, 3] * v * zn1 * az
+    else:
+        zd = 0.0
+    return zd + 0.0 * p[0, 0]
+
+
+def _stateful_force(kind, p, y):  # pragma: no cover - replaced by the overload inside compiled code
+    """Force of a law other than kind 0, from its 2-D parameter layout."""
+    return np.nan
+
+
+def _stateful_state_rhs(kind, p, y):  # pragma: no cover - replaced by the overload inside compiled code
+    """State derivative of a law other than kind 0, from its 2-D parameter layout."""
+    return 0.0
+
+
+# The code of the laws other than kind 0 is chosen by the parameter layout when the
+# integrator is typed: the 1-D layout gets a stub that is not inlined (a call in a
+# branch that is constant-false there, which LLVM drops), so the memoryless
+# integrator never compiles the hysteresis code (measured: first call 32 -> 17 s,
+# same run time). The 2-D layout inlines the real code. Inlining the 1-D stub as
+# well made the memoryless runs 1.8x slower.
+def _inline_if_2d(expr, caller, callee):
+    """Typed-inline cost model: inline only where the parameters are in the 2-D layout."""
+    t = caller.typemap[expr.args[1].name]
+    return isinstance(t, types.Array) and t.ndim == 2
+
+
+@overload(_stateful_force, inline=_inline_if_2d)
+def _stateful_force_ov(kind, p, y):
+    if isinstance(p, types.Array) and p.ndim == 2:
+        return lambda kind, p, y: _other_force(kind, p, y)
+    return lambda kind, p, y: np.nan
+
+
+@overload(_stateful_state_rhs, inline=_inline_if_2d)
+def _stateful_state_rhs_ov(kind, p, y):
+    if isinstance(p, types.Array) and p.ndim == 2:
+        return lambda kind, p, y: _other_state_rhs(kind, p, y)
+    return lambda kind, p, y: 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -231,13 +296,15 @@ def _segment_force(q, seg, y):
 @njit(cache=True, error_model="numpy", inline="always")
 def law_force(kind, p, seg, y):
     """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
-    if has_state(p) and kind != KIND_SEGMENTS:  # folded away for the 1-D layout
-        return _other_force(kind, law_params(p), y)
+    if has_state(p):  # a compile-time constant: one branch per layout
+        return _stateful_force(kind, p, y)
     return _segment_force(law_params(p), seg, y)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def law_state_rhs(kind, p, seg, y, f, dy):
     """Write the derivatives of the law's internal states into ``dy[4:]``."""
-    if has_state(p) and kind != KIND_SEGMENTS:
-        _other_state_rhs(kind, law_params(p), y, dy)
+    if has_state(p):
+        zd = _stateful_state_rhs(kind, p, y)
+        if dy.size > 4:
+            dy[4] = zd
