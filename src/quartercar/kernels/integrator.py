@@ -14,7 +14,9 @@ Hairer's error control and Shampine's 4th-order dense output, plus:
 * output on a uniform grid, every quantity evaluated from the dense-output
   state at that instant with the formula of the step's segment;
 * online metrics (max, min, sum of squares in a time window), so that a batch
-  need not keep time histories;
+  need not keep time histories; on an affine step (force linear in v in the
+  segment, road flat over the step: the linear and piecewise laws after a bump)
+  they are folded per step from the metric quantities' polynomials in theta;
 * a fixed-step mode (same stages, no error control).
 
 No I/O, no Python objects: arrays in, arrays out.
@@ -28,6 +30,7 @@ import numpy as np
 from numba import njit, prange
 
 from .laws import (
+    law_affine,
     law_can_slide,
     law_edges,
     law_force,
@@ -36,7 +39,7 @@ from .laws import (
     law_state_rhs,
     law_switch_var,
 )
-from .roads import road_eval
+from .roads import road_const, road_eval
 
 # Output rows of ``out`` (row 0 is time).
 OUTPUT_NAMES = (
@@ -174,7 +177,100 @@ def _write_acc(acc, q, mx, mn, s2):
     acc[q, 3] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _project(qm, k, e, h, c0, c1, x0, car, grav):
+    """Row ``k`` of the dense-output coefficients of the METRIC_NAMES quantities
+    where all of them are affine in the state (force ``c0 + c1 v``, road constant at
+    ``x0``): the same affine map applied to the state's coefficient vector ``e``.
+    ``h = 1`` for the state at the step start (it carries the constant terms), 0 for
+    the difference vectors r2..r5. Eq. 6-7 as in :func:`rhs`."""
+    ks = car[2]
+    kt = car[3]
+    ct = car[4]
+    defl = e[0] - e[2]
+    vel = e[1] - e[3]
+    f = h * c0 + c1 * vel
+    tyre = h * kt * x0 - kt * e[2] - ct * e[3]
+    qm[k, 0] = (-ks * defl - f) * car[5] - h * grav
+    qm[k, 1] = e[0]
+    qm[k, 2] = defl
+    qm[k, 3] = (ks * defl + tyre + f) * car[6] - h * grav
+    qm[k, 4] = tyre
+    qm[k, 5] = f
+    qm[k, 6] = vel
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _in_step(k, dt_out, t1, last, t_end):
+    """True while grid point ``k`` belongs to the step ending at ``t1`` (the last step
+    also takes the point at ``t_end``)."""
+    tg = k * dt_out
+    return tg < t1 or (last and tg <= t_end + 1e-9 * dt_out)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0, w1):
+    """Fold the grid points of one step into ``fold`` (max, min, sum of squares) where
+    the metric quantities are the polynomials ``qm`` in theta (power basis).
+
+    The sums of squares come from the power sums of theta over the step's points
+    (one pass for all quantities); a quantity's max/min is evaluated point by point
+    only when a bound of its polynomial over the step could beat the running
+    value, so the peaks are those of point-by-point evaluation. Returns the next
+    grid index and the number of points folded.
+    """
+    k_first = k_out
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
+    while k_out < n_out and _in_step(k_out, dt_out, t1, last, t_end):
+        tg = k_out * dt_out
+        if w0 <= tg <= w1:
+            th = min((tg - t) * inv_hs, 1.0)
+            p2 = th * th
+            p4 = p2 * p2
+            s0 += 1.0
+            s1 += th
+            s2 += p2
+            s3 += p2 * th
+            s4 += p4
+            s5 += p4 * th
+            s6 += p4 * p2
+            s7 += p4 * p2 * th
+            s8 += p4 * p4
+        k_out += 1
+    if s0 > 0.0:
+        for q in range(7):
+            a0 = qm[0, q]
+            a1 = qm[1, q]
+            a2 = qm[2, q]
+            a3 = qm[3, q]
+            a4 = qm[4, q]
+            fold[2, q] += (a0 * a0 * s0 + 2.0 * a0 * a1 * s1 + (a1 * a1 + 2.0 * a0 * a2) * s2
+                           + 2.0 * (a0 * a3 + a1 * a2) * s3 + (a2 * a2 + 2.0 * (a0 * a4 + a1 * a3)) * s4
+                           + 2.0 * (a1 * a4 + a2 * a3) * s5 + (a3 * a3 + 2.0 * a2 * a4) * s6
+                           + 2.0 * a3 * a4 * s7 + a4 * a4 * s8)
+            # theta in [0, 1]: every power in [0, 1], so these bound the polynomial
+            hi = a0 + max(a1, 0.0) + max(a2, 0.0) + max(a3, 0.0) + max(a4, 0.0)
+            lo = a0 + min(a1, 0.0) + min(a2, 0.0) + min(a3, 0.0) + min(a4, 0.0)
+            if hi > fold[0, q] or lo < fold[1, q]:
+                mx = fold[0, q]
+                mn = fold[1, q]
+                for k in range(k_first, k_out):
+                    tg = k * dt_out
+                    if w0 <= tg <= w1:
+                        th = min((tg - t) * inv_hs, 1.0)
+                        v = (a0 + th * a1) + th * th * ((a2 + th * a3) + th * th * a4)
+                        mx = max(mx, v)
+                        mn = min(mn, v)
+                fold[0, q] = mx
+                fold[1, q] = mn
+    return k_out, s0
+
+
+# Floating-point contraction (FMA), reassociation, reciprocals and no signed zeros:
+# rounding-level changes only; NaN and infinity keep their IEEE meaning (no
+# "nnan"/"ninf"), so the non-finite-state checks still work. Measured: 8-20 % off
+# a paper-bump run.
+@njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})
 def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
               w0, w1, store, k0, out, acc, info):
     """Integrate one quarter car from ``t = 0`` to ``t_end``.
@@ -211,6 +307,13 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     r4 = np.empty(ny)
     r5 = np.empty(ny)
     work = np.empty(ny)
+    # affine steps (see the emission below): power-basis coefficients of the metric
+    # quantities' polynomials in theta, and their max, min and sum of squares
+    qm = np.zeros((5, N_METRIC))
+    fold = np.zeros((3, N_METRIC))
+    for q in range(N_METRIC):
+        fold[0, q] = -np.inf
+        fold[1, q] = np.inf
     mx0 = mx1 = mx2 = mx3 = mx4 = mx5 = mx6 = -np.inf
     mn0 = mn1 = mn2 = mn3 = mn4 = mn5 = mn6 = np.inf
     s0 = s1 = s2 = s3 = s4 = s5 = s6 = 0.0
@@ -265,14 +368,27 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         ts = t  # the road formula of the interval this step starts in
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
+        # An affine step (force c0 + c1 v in this segment, road constant over the
+        # interval): the same right-hand side without the road and law evaluation.
+        aff, c0, c1 = law_affine(kind, lp, seg)
+        if aff:
+            aff, x0 = road_const(rp, ts)
         for st in range(0 if need_k1 else 1, 7):
             for i in range(ny):
                 acc_i = 0.0
                 for j in range(st):
                     acc_i += _A[st, j] * k[j, i]
                 yt[i] = y[i] + hs * acc_i
-            tst = t1 if st >= 5 else t + _C[st] * hs
-            rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
+            if aff:
+                dd = yt[0] - yt[2]
+                fa = c0 + c1 * (yt[1] - yt[3])
+                k[st, 0] = yt[1]
+                k[st, 1] = (-car[2] * dd - fa) * car[5] - grav
+                k[st, 2] = yt[3]
+                k[st, 3] = (car[2] * dd + car[3] * (x0 - yt[2]) - car[4] * yt[3] + fa) * car[6] - grav
+            else:
+                tst = t1 if st >= 5 else t + _C[st] * hs
+                rhs(tst, ts, yt, car, grav, kind, lp, seg, rp, k[st])
         need_k1 = False
         for i in range(ny):
             y1[i] = yt[i]
@@ -383,6 +499,26 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         log_err_old = log_err
         inv_hs = 1.0 / hs
         last = t1 >= t_end
+        # Metrics only, on an affine step: every metric quantity is then the same affine
+        # map of the state, so on the grid it is a polynomial in theta whose
+        # coefficients are that map of the dense-output coefficients (equal to the
+        # right-hand side at the interpolated state up to rounding). Folded per step
+        # by _emit_affine instead of a right-hand-side evaluation per grid point.
+        if aff and not store and k_out < n_out and (k_out * dt_out < t1 or last):
+            _project(qm, 0, y, 1.0, c0, c1, x0, car, grav)
+            _project(qm, 1, r2, 0.0, c0, c1, x0, car, grav)
+            _project(qm, 2, r3, 0.0, c0, c1, x0, car, grav)
+            _project(qm, 3, r4, 0.0, c0, c1, x0, car, grav)
+            _project(qm, 4, r5, 0.0, c0, c1, x0, car, grav)
+            for q in range(N_METRIC):  # to the power basis in theta
+                b3 = qm[2, q]
+                b4 = qm[3, q]
+                b5 = qm[4, q]
+                qm[1, q] += b3
+                qm[2, q] = b4 + b5 - b3
+                qm[3, q] = -(b4 + 2.0 * b5)
+            k_out, n_pts = _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0, w1)
+            cnt += n_pts
         while k_out < n_out:
             tg = k_out * dt_out
             if tg >= t1 and not (last and tg <= t_end + 1e-9 * dt_out):
@@ -407,35 +543,36 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
                 out[9, kk] = yt[1] - yt[3]
                 out[10, kk] = f
                 out[11, kk] = tyre
-            else:
-                # metrics kept in local scalars (registers), written to acc at the end
-                q0 = work[1]
-                q1 = yt[0]
-                q2 = yt[0] - yt[2]
-                q3 = work[3]
-                q6 = yt[1] - yt[3]
-                mx0 = max(mx0, q0)
-                mn0 = min(mn0, q0)
-                s0 += q0 * q0
-                mx1 = max(mx1, q1)
-                mn1 = min(mn1, q1)
-                s1 += q1 * q1
-                mx2 = max(mx2, q2)
-                mn2 = min(mn2, q2)
-                s2 += q2 * q2
-                mx3 = max(mx3, q3)
-                mn3 = min(mn3, q3)
-                s3 += q3 * q3
-                mx4 = max(mx4, tyre)
-                mn4 = min(mn4, tyre)
-                s4 += tyre * tyre
-                mx5 = max(mx5, f)
-                mn5 = min(mn5, f)
-                s5 += f * f
-                mx6 = max(mx6, q6)
-                mn6 = min(mn6, q6)
-                s6 += q6 * q6
-                cnt += 1.0
+                k_out += 1
+                continue
+            q0 = work[1]
+            q1 = yt[0]
+            q2 = yt[0] - yt[2]
+            q3 = work[3]
+            q6 = yt[1] - yt[3]
+            # metrics kept in local scalars (registers), written to acc at the end
+            mx0 = max(mx0, q0)
+            mn0 = min(mn0, q0)
+            s0 += q0 * q0
+            mx1 = max(mx1, q1)
+            mn1 = min(mn1, q1)
+            s1 += q1 * q1
+            mx2 = max(mx2, q2)
+            mn2 = min(mn2, q2)
+            s2 += q2 * q2
+            mx3 = max(mx3, q3)
+            mn3 = min(mn3, q3)
+            s3 += q3 * q3
+            mx4 = max(mx4, tyre)
+            mn4 = min(mn4, tyre)
+            s4 += tyre * tyre
+            mx5 = max(mx5, f)
+            mn5 = min(mn5, f)
+            s5 += f * f
+            mx6 = max(mx6, q6)
+            mn6 = min(mn6, q6)
+            s6 += q6 * q6
+            cnt += 1.0
             k_out += 1
         t = t1
         for i in range(ny):
@@ -459,6 +596,27 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         elif adaptive:
             h = max(h, hs * fac)  # a clipped step: keep the larger proposal
     info[INFO_T] = t
+    mx0 = max(mx0, fold[0, 0])
+    mn0 = min(mn0, fold[1, 0])
+    s0 += fold[2, 0]
+    mx1 = max(mx1, fold[0, 1])
+    mn1 = min(mn1, fold[1, 1])
+    s1 += fold[2, 1]
+    mx2 = max(mx2, fold[0, 2])
+    mn2 = min(mn2, fold[1, 2])
+    s2 += fold[2, 2]
+    mx3 = max(mx3, fold[0, 3])
+    mn3 = min(mn3, fold[1, 3])
+    s3 += fold[2, 3]
+    mx4 = max(mx4, fold[0, 4])
+    mn4 = min(mn4, fold[1, 4])
+    s4 += fold[2, 4]
+    mx5 = max(mx5, fold[0, 5])
+    mn5 = min(mn5, fold[1, 5])
+    s5 += fold[2, 5]
+    mx6 = max(mx6, fold[0, 6])
+    mn6 = min(mn6, fold[1, 6])
+    s6 += fold[2, 6]
     _write_acc(acc, 0, mx0, mn0, s0)
     _write_acc(acc, 1, mx1, mn1, s1)
     _write_acc(acc, 2, mx2, mn2, s2)

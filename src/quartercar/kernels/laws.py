@@ -294,6 +294,20 @@ def _segment_force(q, seg, y):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def law_affine(kind, p, seg):
+    """``(True, c0, c1)`` if the force in segment ``seg`` is ``c0 + c1 v`` (a
+    memoryless law of degree <= 1 there: linear, piecewise), else ``(False, ., .)``."""
+    if has_state(p):  # a compile-time constant
+        return False, 0.0, 0.0
+    q = law_params(p)
+    n = int(q[0])
+    d = int(q[1])
+    base = 2 + (n - 1) + max(seg, 0) * (d + 2)
+    c1 = q[base + 2] if d >= 1 else 0.0
+    return d <= 1 and seg >= 0, q[base + 1] - c1 * q[base], c1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def law_force(kind, p, seg, y):
     """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
     if has_state(p):  # a compile-time constant: one branch per layout

@@ -86,6 +86,47 @@ def road_eval(rp, t, ts):
     return x, xd
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def road_const(rp, ts):
+    """``(True, x_r)`` if the road is constant over the interval between breakpoints
+    that ``ts`` selects (every term flat there, as :func:`road_eval` evaluates it),
+    else ``(False, x)`` with ``x`` meaningless. (One exit, no early return: see
+    :mod:`.laws` on reference counts.)"""
+    n = int(rp[0])
+    x = 0.0
+    flat = True
+    for i in range(n):
+        j = 1 + TERM_WIDTH * i
+        kind = int(rp[j])
+        a = rp[j + 1]
+        b = rp[j + 2]
+        c = rp[j + 3]
+        if kind == COS_BUMP:
+            flat = flat and not (a <= ts < b)
+        elif kind == STEP:
+            if ts < a:
+                x += b
+            elif ts >= c:
+                x += rp[j + 4]
+            else:
+                flat = False
+        elif kind == HEAVISIDE:
+            if ts >= a:
+                x += b
+        elif kind == SINE:
+            flat = flat and not (rp[j + 4] <= ts < rp[j + 5])
+        else:  # TABLE
+            off = int(a)
+            m = int(b)
+            if ts < rp[off]:
+                x += rp[off + m]
+            elif ts >= rp[off + m - 1]:
+                x += rp[off + 2 * m - 1]
+            else:
+                flat = False
+    return flat, x
+
+
 @njit(cache=True, error_model="numpy")
 def road_eval_many(rp, t):
     """Vectorised :func:`road_eval` (right-continuous) for plotting and checks."""

@@ -1,0 +1,77 @@
+"""The kernel's per-step metric folding (affine steps) against point-by-point evaluation.
+
+With ``store=False`` the kernel folds the metrics of an affine step (force linear
+in v in the segment, road flat over the step) from the metric quantities'
+polynomials in theta: sums of squares from power sums, peaks only where a bound
+says the step can beat the running value. With ``store=True`` it evaluates the
+right-hand side at every grid point. Both must give the same max, min and sum of
+squares of every metric quantity.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quartercar as qc
+from quartercar.batch import pack, run_packed
+from quartercar.kernels import integrator as ki
+
+# rows of the stored histories (RESULT_NAMES order) for the kernel's METRIC_NAMES
+_ROW = {name: ki.OUTPUT_NAMES.index(name) for name in ki.METRIC_NAMES}
+
+
+def _laws():
+    return {
+        "linear": qc.dampers.Linear(3500.0),
+        "linear-light": qc.dampers.Linear(600.0),
+        "piecewise": qc.dampers.Piecewise.paper(643.0),
+        "piecewise-continuous": qc.dampers.Piecewise.paper(643.0, form="continuous"),
+        "lookup-linear": qc.dampers.Lookup([-1.0, -0.2, 0.0, 0.3, 1.0], [-1500.0, -600.0, 0.0, 900.0, 2400.0],
+                                           method="linear"),
+        "polynomial": qc.dampers.Polynomial.paper(),  # not affine: the point-by-point path in both modes
+    }
+
+
+def _roads():
+    t = np.linspace(1.0, 2.0, 11)
+    return {
+        "paper-bump": qc.roads.paper_bump(),
+        "mixed": (qc.roads.paper_bump() + qc.roads.step(4.0, 0.02) + qc.roads.sine(0.01, 3.0, 0.0, 5.0, 6.0)
+                  + qc.roads.sampled(t, 0.01 * np.sin(t)) + qc.roads.adams_step(6.5, 0.0, 6.6, -0.03)),
+    }
+
+
+@pytest.mark.parametrize("road_name", ["paper-bump", "mixed"])
+@pytest.mark.parametrize("law_name", list(_laws()))
+def test_folded_metrics_equal_point_by_point(law_name, road_name):
+    car = qc.QuarterCar(290.0, 59.0, 16812.0, 190000.0, c_t=150.0)
+    law, road = _laws()[law_name], _roads()[road_name]
+    p = pack([car], [law], road, initial="equilibrium", gravity=True)
+    for window in (None, (0.7, 7.3)):
+        acc, info, _, t_end, dt_out, _ = run_packed(p, 8.0, dt_out=2e-3, window=window, store=False)
+        _, info_s, out, *_ = run_packed(p, 8.0, dt_out=2e-3, store=True)
+        assert np.array_equal(info[:, ki.INFO_ACCEPTED], info_s[:, ki.INFO_ACCEPTED])  # same steps
+        t = out[0, 0]
+        mask = np.ones(t.size, bool) if window is None else (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
+        assert acc[0, 0, 3] == mask.sum()
+        for q, name in enumerate(ki.METRIC_NAMES):
+            x = out[0, _ROW[name], mask]
+            scale = np.abs(x).max()
+            assert acc[0, q, 0] == pytest.approx(x.max(), abs=1e-12 * scale), (name, "max")
+            assert acc[0, q, 1] == pytest.approx(x.min(), abs=1e-12 * scale), (name, "min")
+            assert acc[0, q, 2] == pytest.approx((x * x).sum(), rel=1e-12), (name, "sum of squares")
+
+
+def test_affine_steps_are_taken():
+    """The folding applies where it should: linear law, flat road after the bumps
+    (otherwise the test above would only compare the point-by-point path with itself)."""
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    lp = qc.dampers.Linear(3500.0)
+    ok, c0, c1 = ki.law_affine.py_func(0, pack([car], [lp], road).lp[0], 0)
+    assert ok and c0 == 0.0 and c1 == 3500.0
+    ok_poly, _, _ = ki.law_affine.py_func(0, pack([car], [qc.dampers.Polynomial.paper()], road).lp[0], 0)
+    assert not ok_poly
+    rp = pack([car], [lp], road).rp[0]
+    assert ki.road_const.py_func(rp, 2.0) == (True, 0.0)  # between the bumps
+    assert not ki.road_const.py_func(rp, 0.6)[0]  # on the first bump
