@@ -182,12 +182,12 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     sf = np.broadcast_to(np.asarray(store_from, dtype=float), (n,))
     k0 = np.clip(np.ceil(sf / dt_out - 1e-9), 0, n_out - 1).astype(np.int64)
     m = int((n_out - k0).max()) if store else 0
-    out = np.full((n, _ki.N_OUT, m), np.nan)
+    out = np.full((n, _ki.N_OUT, m), np.nan) if store else None
     acc = np.empty((n, _ki.N_METRIC, 4))
     info = np.zeros((n, _ki.N_INFO))
     _ki.integrate_batch(packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
                         t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
-                        w0, w1, bool(store), k0, out, acc, info)
+                        w0, w1, k0, out, acc, info)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
         try:

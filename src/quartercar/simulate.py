@@ -254,7 +254,7 @@ def simulate(
     _ki.integrate(
         car.as_array(), grav, kind, lp, road.kernel_params(), road.breakpoints(), y, float(t_end),
         float(dt_out), n_out, solver.rtol, solver.atol, solver.max_step,
-        solver.fixed_step or 0.0, 0.0, float(t_end), True, 0, out, acc, info,
+        solver.fixed_step or 0.0, 0.0, float(t_end), 0, out, acc, info,
     )
     check_info(info)
     stats = {

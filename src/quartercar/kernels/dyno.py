@@ -13,14 +13,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .laws import law_force, law_segment_of, law_state_rhs, law_switch_var
+from .laws import law_eval, law_segment_of, law_switch_var
 
 
 @njit(cache=True, error_model="numpy")
 def _eval(kind, p, y, dy):
     seg = law_segment_of(kind, p, law_switch_var(kind, p, y))
-    f = law_force(kind, p, seg, y)
-    law_state_rhs(kind, p, seg, y, f, dy)
+    f, zd = law_eval(kind, p, seg, y)
+    if dy.size > 4:
+        dy[4] = zd
     return f
 
 

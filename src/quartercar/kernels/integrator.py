@@ -33,10 +33,10 @@ from .laws import (
     law_affine,
     law_can_slide,
     law_edges,
+    law_eval,
     law_force,
     law_nseg,
     law_segment_of,
-    law_state_rhs,
     law_switch_var,
 )
 from .roads import road_const, road_eval
@@ -109,14 +109,15 @@ def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
     xr, xrd = road_eval(rp, t, ts)
     d = y[0] - y[2]
     tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
-    f = law_force(kind, lp, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
+    f, zd = law_eval(kind, lp, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
     if seg < 0:  # Filippov: v' = 0  =>  f = -(k_s d / m_s + (k_s d + F_t) / m_u) / (1/m_s + 1/m_u)
         f = -(ks * d / ms + (ks * d + tyre) / mu) / (1.0 / ms + 1.0 / mu)
     dy[0] = y[1]
     dy[1] = (-ks * d - f) * ims - grav
     dy[2] = y[3]
     dy[3] = (ks * d + tyre + f) * imu - grav
-    law_state_rhs(kind, lp, seg, y, f, dy)
+    if dy.size > 4:
+        dy[4] = zd
     return f, tyre, xr
 
 
@@ -140,8 +141,13 @@ def _event_values(t, ts, y, car, grav, kind, lp, seg, rp, work):
         return _edge_distances(law_switch_var(kind, lp, y), lo, hi)
     j = -seg - 1
     f, _, _ = rhs_call(t, ts, y, car, grav, kind, lp, seg, rp, work)
-    fa = law_force(kind, lp, j, y)
-    fb = law_force(kind, lp, j + 1, y)
+    fa = fb = 0.0
+    for e in range(2):  # the forces on both sides of edge j (one inlined call: compile time)
+        fe = law_force(kind, lp, j + e, y)
+        if e == 0:
+            fa = fe
+        else:
+            fb = fe
     return f - min(fa, fb), f - max(fa, fb)
 
 
@@ -167,6 +173,14 @@ def _settle_segment(t, ts, y, car, grav, kind, lp, seg_from, seg_to, edge, rp, w
     if sdot_from != 0.0 and (sdot_from > 0.0) == up:
         return -(edge + 1)  # both sides push onto the edge: slide
     return seg_from
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _fold(fold, q, v):
+    """Fold value ``v`` of metric quantity ``q`` into its max, min and sum of squares."""
+    fold[0, q] = max(fold[0, q], v)
+    fold[1, q] = min(fold[1, q], v)
+    fold[2, q] += v * v
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -272,7 +286,7 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
 # a paper-bump run.
 @njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})
 def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
-              w0, w1, store, k0, out, acc, info):
+              w0, w1, k0, out, acc, info):
     """Integrate one quarter car from ``t = 0`` to ``t_end``.
 
     Parameters
@@ -287,9 +301,12 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     rtol, atol : error tolerances (adaptive mode)
     hmax : largest step, s; hfixed : fixed step, s (> 0 selects fixed-step mode)
     w0, w1 : metric window, s
-    store, k0 : if ``store``, write grid points ``k >= k0`` into ``out`` (N_OUT, n_out - k0);
-        else accumulate into ``acc`` (N_METRIC, 4) the max, min, sum of squares
-        and (row 0 only) count of the METRIC_NAMES quantities in the window
+    k0, out : with an array ``out`` (N_OUT, n_out - k0), write the grid points
+        ``k >= k0`` into it; with ``out = None``, accumulate into ``acc``
+        (N_METRIC, 4) the max, min, sum of squares and (row 0 only) count of the
+        METRIC_NAMES quantities in the window. ``out is None`` is decided when
+        Numba compiles (one specialisation per mode, each without the other's
+        code: sharing one measured 20-40 % slower storing runs).
     info : (N_INFO,) status, failure time, failing component, step counters
     """
     car = np.empty(7)  # [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u]
@@ -307,16 +324,13 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     r4 = np.empty(ny)
     r5 = np.empty(ny)
     work = np.empty(ny)
-    # affine steps (see the emission below): power-basis coefficients of the metric
-    # quantities' polynomials in theta, and their max, min and sum of squares
+    # the metric quantities' max, min and sum of squares (fold), and on affine steps
+    # (see the emission below) their polynomials in theta, power basis (qm)
     qm = np.zeros((5, N_METRIC))
     fold = np.zeros((3, N_METRIC))
     for q in range(N_METRIC):
         fold[0, q] = -np.inf
         fold[1, q] = np.inf
-    mx0 = mx1 = mx2 = mx3 = mx4 = mx5 = mx6 = -np.inf
-    mn0 = mn1 = mn2 = mn3 = mn4 = mn5 = mn6 = np.inf
-    s0 = s1 = s2 = s3 = s4 = s5 = s6 = 0.0
     cnt = 0.0
     for q in range(N_INFO):
         info[q] = 0.0
@@ -504,7 +518,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         # coefficients are that map of the dense-output coefficients (equal to the
         # right-hand side at the interpolated state up to rounding). Folded per step
         # by _emit_affine instead of a right-hand-side evaluation per grid point.
-        if aff and not store and k_out < n_out and (k_out * dt_out < t1 or last):
+        if out is None and aff and k_out < n_out and (k_out * dt_out < t1 or last):
             _project(qm, 0, y, 1.0, c0, c1, x0, car, grav)
             _project(qm, 1, r2, 0.0, c0, c1, x0, car, grav)
             _project(qm, 2, r3, 0.0, c0, c1, x0, car, grav)
@@ -524,12 +538,16 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             if tg >= t1 and not (last and tg <= t_end + 1e-9 * dt_out):
                 break
             theta = min((tg - t) * inv_hs, 1.0)
-            if (k_out < k0) if store else not (w0 <= tg <= w1):
+            if out is None:
+                skip = not (w0 <= tg <= w1)
+            else:
+                skip = k_out < k0
+            if skip:
                 k_out += 1
                 continue
             _dense(theta, y, r2, r3, r4, r5, yt)
             f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, lp, seg, rp, work)
-            if store:
+            if out is not None:
                 kk = k_out - k0
                 out[0, kk] = tg
                 out[1, kk] = xr
@@ -550,28 +568,15 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             q2 = yt[0] - yt[2]
             q3 = work[3]
             q6 = yt[1] - yt[3]
-            # metrics kept in local scalars (registers), written to acc at the end
-            mx0 = max(mx0, q0)
-            mn0 = min(mn0, q0)
-            s0 += q0 * q0
-            mx1 = max(mx1, q1)
-            mn1 = min(mn1, q1)
-            s1 += q1 * q1
-            mx2 = max(mx2, q2)
-            mn2 = min(mn2, q2)
-            s2 += q2 * q2
-            mx3 = max(mx3, q3)
-            mn3 = min(mn3, q3)
-            s3 += q3 * q3
-            mx4 = max(mx4, tyre)
-            mn4 = min(mn4, tyre)
-            s4 += tyre * tyre
-            mx5 = max(mx5, f)
-            mn5 = min(mn5, f)
-            s5 += f * f
-            mx6 = max(mx6, q6)
-            mn6 = min(mn6, q6)
-            s6 += q6 * q6
+            # metrics folded in memory: 21 loop-carried scalars measured slower (register
+            # spills in every iteration of the storing loop)
+            _fold(fold, 0, q0)
+            _fold(fold, 1, q1)
+            _fold(fold, 2, q2)
+            _fold(fold, 3, q3)
+            _fold(fold, 4, tyre)
+            _fold(fold, 5, f)
+            _fold(fold, 6, q6)
             cnt += 1.0
             k_out += 1
         t = t1
@@ -596,48 +601,26 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         elif adaptive:
             h = max(h, hs * fac)  # a clipped step: keep the larger proposal
     info[INFO_T] = t
-    mx0 = max(mx0, fold[0, 0])
-    mn0 = min(mn0, fold[1, 0])
-    s0 += fold[2, 0]
-    mx1 = max(mx1, fold[0, 1])
-    mn1 = min(mn1, fold[1, 1])
-    s1 += fold[2, 1]
-    mx2 = max(mx2, fold[0, 2])
-    mn2 = min(mn2, fold[1, 2])
-    s2 += fold[2, 2]
-    mx3 = max(mx3, fold[0, 3])
-    mn3 = min(mn3, fold[1, 3])
-    s3 += fold[2, 3]
-    mx4 = max(mx4, fold[0, 4])
-    mn4 = min(mn4, fold[1, 4])
-    s4 += fold[2, 4]
-    mx5 = max(mx5, fold[0, 5])
-    mn5 = min(mn5, fold[1, 5])
-    s5 += fold[2, 5]
-    mx6 = max(mx6, fold[0, 6])
-    mn6 = min(mn6, fold[1, 6])
-    s6 += fold[2, 6]
-    _write_acc(acc, 0, mx0, mn0, s0)
-    _write_acc(acc, 1, mx1, mn1, s1)
-    _write_acc(acc, 2, mx2, mn2, s2)
-    _write_acc(acc, 3, mx3, mn3, s3)
-    _write_acc(acc, 4, mx4, mn4, s4)
-    _write_acc(acc, 5, mx5, mn5, s5)
-    _write_acc(acc, 6, mx6, mn6, s6)
+    for q in range(N_METRIC):
+        _write_acc(acc, q, fold[0, q], fold[1, q], fold[2, q])
     acc[0, 3] = cnt
 
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_out, rtol, atol, hmax,
-                    hfixed, w0, w1, store, k0, out, acc, info):
+                    hfixed, w0, w1, k0, out, acc, info):
     """:func:`integrate` for ``N`` variants in parallel (threads over variants).
 
     Every argument of :func:`integrate` except the tolerances gets a leading
     axis of length ``N``; ``ny[i]`` is the state size of variant ``i`` (rows
-    of ``y_init`` are padded); ``out`` is (N, N_OUT, m) with ``m = 0`` when
-    ``store`` is False; ``acc`` is (N, N_METRIC, 4) and ``info`` (N, N_INFO).
+    of ``y_init`` are padded); ``out`` is (N, N_OUT, m) or None (metrics only);
+    ``acc`` is (N, N_METRIC, 4) and ``info`` (N, N_INFO).
     """
     n = car.shape[0]
     for i in prange(n):
-        integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
-                  n_out[i], rtol, atol, hmax, hfixed, w0[i], w1[i], store, k0[i], out[i], acc[i], info[i])
+        if out is None:
+            integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
+                      n_out[i], rtol, atol, hmax, hfixed, w0[i], w1[i], k0[i], None, acc[i], info[i])
+        else:
+            integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
+                      n_out[i], rtol, atol, hmax, hfixed, w0[i], w1[i], k0[i], out[i], acc[i], info[i])

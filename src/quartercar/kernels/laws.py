@@ -31,7 +31,8 @@ Kind 3 (``KIND_BOUCWEN``, :class:`quartercar.dampers.BoucWen`), one state ``z`` 
     f = g(v) + alpha z,   z' = A v - beta |v| |z|^(n-1) z - gamma v |z|^n
 
 Laws with internal state are smooth (a single segment). To add a law: give it
-a new kind, a force, a state derivative (``law_state_rhs``) and its segments.
+a new kind, a force (``_other_force``), a state derivative (``_other_state_rhs``)
+and its segments.
 
 Kernel layout: kind 0 parameters reach the kernels as a 1-D array, every other
 kind as a 2-D array of one row (:func:`as_kernel_params`). Numba compiles the
@@ -249,11 +250,6 @@ def _stateful_force(kind, p, y):  # pragma: no cover - replaced by the overload 
     return np.nan
 
 
-def _stateful_state_rhs(kind, p, y):  # pragma: no cover - replaced by the overload inside compiled code
-    """State derivative of a law other than kind 0, from its 2-D parameter layout."""
-    return 0.0
-
-
 # The code of the laws other than kind 0 is chosen by the parameter layout when the
 # integrator is typed: the 1-D layout gets a stub that is not inlined (a call in a
 # branch that is constant-false there, which LLVM drops), so the memoryless
@@ -266,18 +262,23 @@ def _inline_if_2d(expr, caller, callee):
     return isinstance(t, types.Array) and t.ndim == 2
 
 
+def _stateful_eval(kind, p, y):  # pragma: no cover - replaced by the overload inside compiled code
+    """Force and state derivative of a law other than kind 0 (2-D parameter layout)."""
+    return np.nan, 0.0
+
+
+@overload(_stateful_eval, inline=_inline_if_2d)
+def _stateful_eval_ov(kind, p, y):
+    if isinstance(p, types.Array) and p.ndim == 2:
+        return lambda kind, p, y: (_other_force(kind, p, y), _other_state_rhs(kind, p, y))
+    return lambda kind, p, y: (np.nan, 0.0)
+
+
 @overload(_stateful_force, inline=_inline_if_2d)
 def _stateful_force_ov(kind, p, y):
     if isinstance(p, types.Array) and p.ndim == 2:
         return lambda kind, p, y: _other_force(kind, p, y)
     return lambda kind, p, y: np.nan
-
-
-@overload(_stateful_state_rhs, inline=_inline_if_2d)
-def _stateful_state_rhs_ov(kind, p, y):
-    if isinstance(p, types.Array) and p.ndim == 2:
-        return lambda kind, p, y: _other_state_rhs(kind, p, y)
-    return lambda kind, p, y: 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -316,9 +317,10 @@ def law_force(kind, p, seg, y):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def law_state_rhs(kind, p, seg, y, f, dy):
-    """Write the derivatives of the law's internal states into ``dy[4:]``."""
-    if has_state(p):
-        zd = _stateful_state_rhs(kind, p, y)
-        if dy.size > 4:
-            dy[4] = zd
+def law_eval(kind, p, seg, y):
+    """``(force, z')``: the damper force (N) in segment ``seg`` at state ``y`` and the
+    derivative of the law's internal state (0 for memoryless laws). One call site
+    per right-hand side keeps the stateful code inlined once there (compile time)."""
+    if has_state(p):  # a compile-time constant: one branch per layout
+        return _stateful_eval(kind, p, y)
+    return _segment_force(law_params(p), seg, y), 0.0
