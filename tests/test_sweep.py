@@ -285,13 +285,15 @@ def test_direct_packing_refuses_values_like_the_objects(name, value, make):
 
 
 def test_cli_interrupted_then_resumed(tmp_path):
-    """SIGINT between chunks: exit 130, no results file, finished chunks kept; a rerun completes."""
+    """SIGINT between chunks: exit 130, no results file, finished chunks kept; a rerun completes.
+    (6,000 variants in 60 chunks: enough left after the first chunk, which carries the
+    kernel load or compilation, for the signal to arrive mid-run.)"""
     import signal
     import time
 
     spec_path = tmp_path / "s.toml"
     spec_path.write_text((ROOT / "examples" / "sweep_linear.toml").read_text()
-                         .replace("samples = 100000", "samples = 600").replace("chunk_size = 5000", "chunk_size = 20"))
+                         .replace("samples = 100000", "samples = 6000").replace("chunk_size = 5000", "chunk_size = 100"))
     out = tmp_path / "r.csv"
     env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
     proc = subprocess.Popen([sys.executable, "-m", "quartercar", "sweep", str(spec_path), "--out", str(out),
@@ -307,14 +309,14 @@ def test_cli_interrupted_then_resumed(tmp_path):
     assert proc.returncode == 130 and "interrupted" in err
     assert not out.exists()
     kept = len(list(cdir.glob("chunk-*.npy")))
-    assert 1 <= kept < 30
+    assert 1 <= kept < 60
     r = cli("sweep", str(spec_path), "--out", str(out), "--no-progress")
     assert r.returncode == 0, r.stderr
     done = pd.read_csv(out)
     design = sw.load_spec(spec_path).design()
-    assert len(done) == 600 and (done["status"] == 0).all() and not cdir.exists()
+    assert len(done) == 6000 and (done["status"] == 0).all() and not cdir.exists()
     np.testing.assert_array_equal(done["k_s"].to_numpy(), design["k_s"])
-    for i in (0, 599):  # the first chunk (kept) and the last (computed after the resume)
+    for i in (0, 5999):  # the first chunk (kept) and the last (computed after the resume)
         car, law = sw.design_objects(sw.load_spec(spec_path).base, design, i)
         m = qc.simulate(car, law, qc.roads.paper_bump()).metrics()
         assert done.loc[i, "rms_body_acc"] == pytest.approx(m["rms_body_acc"], rel=1e-9)
