@@ -89,41 +89,23 @@ def road_eval(rp, t, ts):
 @njit(cache=True, error_model="numpy", inline="always")
 def road_const(rp, ts):
     """``(True, x_r)`` if the road is constant over the interval between breakpoints
-    that ``ts`` selects (every term flat there, as :func:`road_eval` evaluates it),
-    else ``(False, x)`` with ``x`` meaningless. (One exit, no early return: see
-    :mod:`.laws` on reference counts.)"""
-    n = int(rp[0])
-    x = 0.0
+    that ``ts`` selects (no term varies there, as :func:`road_eval` evaluates it),
+    else ``(False, x_r(ts))``. (One exit, no early return: see :mod:`.laws` on
+    reference counts.)"""
     flat = True
-    for i in range(n):
+    for i in range(int(rp[0])):
         j = 1 + TERM_WIDTH * i
         kind = int(rp[j])
-        a = rp[j + 1]
-        b = rp[j + 2]
-        c = rp[j + 3]
         if kind == COS_BUMP:
-            flat = flat and not (a <= ts < b)
+            flat = flat and not (rp[j + 1] <= ts < rp[j + 2])
         elif kind == STEP:
-            if ts < a:
-                x += b
-            elif ts >= c:
-                x += rp[j + 4]
-            else:
-                flat = False
-        elif kind == HEAVISIDE:
-            if ts >= a:
-                x += b
+            flat = flat and not (rp[j + 1] <= ts < rp[j + 3])
         elif kind == SINE:
             flat = flat and not (rp[j + 4] <= ts < rp[j + 5])
-        else:  # TABLE
-            off = int(a)
-            m = int(b)
-            if ts < rp[off]:
-                x += rp[off + m]
-            elif ts >= rp[off + m - 1]:
-                x += rp[off + 2 * m - 1]
-            else:
-                flat = False
+        elif kind == TABLE:
+            off = int(rp[j + 1])
+            flat = flat and not (rp[off] <= ts < rp[off + int(rp[j + 2]) - 1])
+    x, _ = road_eval(rp, ts, ts)
     return flat, x
 
 
