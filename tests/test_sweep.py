@@ -296,8 +296,12 @@ def test_cli_interrupted_then_resumed(tmp_path):
                          .replace("samples = 100000", "samples = 6000").replace("chunk_size = 5000", "chunk_size = 100"))
     out = tmp_path / "r.csv"
     env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    # the child gets SIGINT's default disposition: a parent that ignores SIGINT (some test
+    # runners and earlier tests leave it so) would otherwise pass SIG_IGN on, and Python
+    # then installs no KeyboardInterrupt handler at all
     proc = subprocess.Popen([sys.executable, "-m", "quartercar", "sweep", str(spec_path), "--out", str(out),
-                             "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+                             "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     cdir = sw.chunk_dir(out)
     deadline = time.monotonic() + 120
     while not list(cdir.glob("chunk-*.npy")) and time.monotonic() < deadline and proc.poll() is None:
