@@ -230,7 +230,7 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
     The sums of squares come from the power sums of theta over the step's points
     (one pass for all quantities); a quantity's max/min is evaluated point by point
     only when a bound of its polynomial over the step could beat the running
-    value, so the peaks are those of point-by-point evaluation. Returns the next
+    value, so the peaks equal those of evaluating every point. Returns the next
     grid index and the number of points folded.
     """
     k_first = k_out
@@ -252,7 +252,7 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
             s8 += p4 * p4
         k_out += 1
     if s0 > 0.0:
-        for q in range(7):
+        for q in range(N_METRIC):
             a0 = qm[0, q]
             a1 = qm[1, q]
             a2 = qm[2, q]
