@@ -38,7 +38,7 @@ Kernel layout: kind 0 parameters reach the kernels as a 1-D array, every other
 kind as a 2-D array of one row (:func:`as_kernel_params`). Numba compiles the
 integrator once per layout, so the memoryless hot path carries none of the
 hysteresis code (a runtime branch on ``kind`` there measured 2.5x slower), and
-the memoryless integrator does not even compile it (see ``_stateful_force``).
+the memoryless integrator does not even compile it (see ``_stateful_eval``).
 """
 
 from __future__ import annotations
@@ -209,7 +209,7 @@ def _table2d(p, d, v):
 # 43 % of the Maxwell law's run time in a profile. So the two functions below read
 # ``y`` before the kind branches and ``p`` once after them (``+ 0.0 * p[0, 0]``),
 # which leaves one take and one release that the pruning removes; the rhs calls
-# law_force outside any branch for the same reason. Measured on the paper bump:
+# law_eval outside any branch for the same reason. Measured on the paper bump:
 # Maxwell 2.96x -> 1.41x, Bouc-Wen 3.25x -> 1.46x the polynomial law.
 @njit(cache=True, error_model="numpy", inline="always")
 def _other_force(kind, p, y):
@@ -245,11 +245,6 @@ def _other_state_rhs(kind, p, y):
     return zd + 0.0 * p[0, 0]
 
 
-def _stateful_force(kind, p, y):  # pragma: no cover - replaced by the overload inside compiled code
-    """Force of a law other than kind 0, from its 2-D parameter layout."""
-    return np.nan
-
-
 # The code of the laws other than kind 0 is chosen by the parameter layout when the
 # integrator is typed: the 1-D layout gets a stub that is not inlined (a call in a
 # branch that is constant-false there, which LLVM drops), so the memoryless
@@ -272,13 +267,6 @@ def _stateful_eval_ov(kind, p, y):
     if isinstance(p, types.Array) and p.ndim == 2:
         return lambda kind, p, y: (_other_force(kind, p, y), _other_state_rhs(kind, p, y))
     return lambda kind, p, y: (np.nan, 0.0)
-
-
-@overload(_stateful_force, inline=_inline_if_2d)
-def _stateful_force_ov(kind, p, y):
-    if isinstance(p, types.Array) and p.ndim == 2:
-        return lambda kind, p, y: _other_force(kind, p, y)
-    return lambda kind, p, y: np.nan
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -309,14 +297,6 @@ def law_affine(kind, p, seg):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def law_force(kind, p, seg, y):
-    """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
-    if has_state(p):  # a compile-time constant: one branch per layout
-        return _stateful_force(kind, p, y)
-    return _segment_force(law_params(p), seg, y)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def law_eval(kind, p, seg, y):
     """``(force, z')``: the damper force (N) in segment ``seg`` at state ``y`` and the
     derivative of the law's internal state (0 for memoryless laws). One call site
@@ -324,3 +304,10 @@ def law_eval(kind, p, seg, y):
     if has_state(p):  # a compile-time constant: one branch per layout
         return _stateful_eval(kind, p, y)
     return _segment_force(law_params(p), seg, y), 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def law_force(kind, p, seg, y):
+    """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
+    f, _ = law_eval(kind, p, seg, y)
+    return f
