@@ -53,7 +53,9 @@ class Lookup(MemorylessDamper):
     def _build(self):
         v, f = self.velocity, self.force_table
         m = v.size - 1
-        coef = np.zeros((m + 2, 4))
+        # degree 1 for linear interpolation: the kernel then knows each segment is
+        # affine (per-step metric folding, exact linear stretches)
+        coef = np.zeros((m + 2, 2 if self.method == "linear" else 4))
         if self.method == "linear":
             slope = np.diff(f) / np.diff(v)
             coef[1:-1, 0], coef[1:-1, 1] = f[:-1], slope
