@@ -42,15 +42,19 @@ def _roads():
     }
 
 
+@pytest.mark.parametrize("exact", [False, True])
 @pytest.mark.parametrize("road_name", ["paper-bump", "mixed"])
 @pytest.mark.parametrize("law_name", list(_laws()))
-def test_folded_metrics_equal_point_by_point(law_name, road_name):
+def test_folded_metrics_equal_point_by_point(law_name, road_name, exact):
+    """With ``exact=False`` every stretch steps (the folding of affine steps); with the
+    default ``exact=True`` the linear stretches are crossed exactly (see test_exact_linear)."""
     car = qc.QuarterCar(290.0, 59.0, 16812.0, 190000.0, c_t=150.0)
     law, road = _laws()[law_name], _roads()[road_name]
     p = pack([car], [law], road, initial="equilibrium", gravity=True)
+    solver = qc.SolverOptions(exact_linear=exact)
     for window in (None, (0.7, 7.3)):
-        acc, info, _, t_end, dt_out, _ = run_packed(p, 8.0, dt_out=2e-3, window=window, store=False)
-        _, info_s, out, *_ = run_packed(p, 8.0, dt_out=2e-3, store=True)
+        acc, info, _, t_end, dt_out, _ = run_packed(p, 8.0, dt_out=2e-3, window=window, store=False, solver=solver)
+        _, info_s, out, *_ = run_packed(p, 8.0, dt_out=2e-3, store=True, solver=solver)
         assert np.array_equal(info[:, ki.INFO_ACCEPTED], info_s[:, ki.INFO_ACCEPTED])  # same steps
         t = out[0, 0]
         mask = np.ones(t.size, bool) if window is None else (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
@@ -72,6 +76,9 @@ def test_affine_steps_are_taken():
     assert ok and c0 == 0.0 and c1 == 3500.0
     ok_poly, _, _ = ki.law_affine.py_func(0, pack([car], [qc.dampers.Polynomial.paper()], road).lp[0], 0)
     assert not ok_poly
+    lk = pack([car], [_laws()["lookup-linear"]], road).lp[0]  # linear tables pack at degree 1
+    ok_lk, c0_lk, c1_lk = ki.law_affine.py_func(0, lk, 3)  # segment [0, 0.3): 3000 v
+    assert ok_lk and c0_lk == 0.0 and c1_lk == pytest.approx(3000.0)
     rp = pack([car], [lp], road).rp[0]
     assert ki.road_const.py_func(rp, 2.0) == (True, 0.0)  # between the bumps
     assert not ki.road_const.py_func(rp, 0.6)[0]  # on the first bump

@@ -187,7 +187,7 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     info = np.zeros((n, _ki.N_INFO))
     _ki.integrate_batch(packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
                         t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
-                        w0, w1, k0, out, acc, info)
+                        bool(solver.exact_linear), w0, w1, k0, out, acc, info)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
         try:

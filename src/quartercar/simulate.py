@@ -60,12 +60,19 @@ class SolverOptions:
         Largest step, s.
     fixed_step : float or None
         If given, fixed-step Dormand-Prince with this step, s (no error control).
+    exact_linear : bool
+        Adaptive mode: where the road is flat and the damper force provably stays
+        in one linear segment (``c0 + c1 v``, linear and piecewise laws) up to the
+        next road breakpoint, cross that stretch with the exact solution (matrix
+        exponential) instead of Runge-Kutta steps. Exact up to rounding and much
+        faster after a bump; ``False`` steps everywhere.
     """
 
     rtol: float = 1e-7
     atol: float = 1e-10
     max_step: float = math.inf
     fixed_step: float | None = None
+    exact_linear: bool = True
 
     def __post_init__(self) -> None:
         positive("rtol", self.rtol)
@@ -254,7 +261,7 @@ def simulate(
     _ki.integrate(
         car.as_array(), grav, kind, lp, road.kernel_params(), road.breakpoints(), y, float(t_end),
         float(dt_out), n_out, solver.rtol, solver.atol, solver.max_step,
-        solver.fixed_step or 0.0, 0.0, float(t_end), 0, out, acc, info,
+        solver.fixed_step or 0.0, bool(solver.exact_linear), 0.0, float(t_end), 0, out, acc, info,
     )
     check_info(info)
     stats = {

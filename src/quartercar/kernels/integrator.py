@@ -39,7 +39,9 @@ from .laws import (
     law_segment_of,
     law_switch_var,
 )
-from .roads import road_const, road_eval
+from .lti import advance as lti_advance
+from .lti import stays_in_segment
+from .roads import road_const, road_eval, road_phasors
 
 # Output rows of ``out`` (row 0 is time).
 OUTPUT_NAMES = (
@@ -286,7 +288,7 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
 # a paper-bump run.
 @njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})
 def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
-              w0, w1, k0, out, acc, info):
+              exact, w0, w1, k0, out, acc, info):
     """Integrate one quarter car from ``t = 0`` to ``t_end``.
 
     Parameters
@@ -300,6 +302,9 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     t_end, dt_out, n_out : end time (s), output spacing (s), number of grid points
     rtol, atol : error tolerances (adaptive mode)
     hmax : largest step, s; hfixed : fixed step, s (> 0 selects fixed-step mode)
+    exact : in adaptive mode, cross a stretch where the road is flat and the law
+        provably stays in one linear segment exactly (matrix exponential, see
+        :mod:`.lti`) instead of in steps
     w0, w1 : metric window, s
     k0, out : with an array ``out`` (N_OUT, n_out - k0), write the grid points
         ``k >= k0`` into it; with ``out = None``, accumulate into ``acc``
@@ -332,6 +337,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         fold[0, q] = -np.inf
         fold[1, q] = np.inf
     cnt = 0.0
+    ph = np.empty((4, max(int(rp[0]), 1)))  # road phasors of an exact stretch (see .lti)
     for q in range(N_INFO):
         info[q] = 0.0
 
@@ -380,13 +386,45 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             hit = True
         t1 = t_lim if hit else t + hs
         ts = t  # the road formula of the interval this step starts in
-        # stages (k[0] = f(t, y) is reused from the previous step unless the
-        # segment or road interval changed; the 7th stage is f(t1, y1))
         # An affine step (force c0 + c1 v in this segment, road constant over the
         # interval): the same right-hand side without the road and law evaluation.
         aff, c0, c1 = law_affine(kind, lp, seg)
+        lin = aff
+        x0 = 0.0
         if aff:
             aff, x0 = road_const(rp, ts)
+        # ... and if the system is linear up to the next breakpoint (one linear law
+        # segment on a road of constants and sinusoids, or a flat road with the law
+        # provably staying in its segment), the exact solution crosses the whole
+        # stretch (see .lti)
+        if exact and lin and adaptive and not located and ny == 4 and c1 >= 0.0 and car[4] >= 0.0:
+            nph = -1
+            xc = x0
+            if nseg == 1:
+                nph, xc = road_phasors(rp, ts, ph)
+            elif aff:
+                lo, hi = law_edges(kind, lp, seg)
+                if stays_in_segment(car, grav, c0, c1, x0, y, lo, hi):
+                    nph = 0
+            kb = -1
+            n_pts = 0.0
+            last = t_lim >= t_end
+            if nph >= 0:
+                kb, n_pts = lti_advance(car, grav, c0, c1, xc, nph, ph, y, t, t_lim, k_out, n_out, dt_out, last,
+                                        t_end, w0, w1, k0, out, fold)
+            if kb >= 0:
+                k_out = kb
+                cnt += n_pts
+                t = t_lim
+                if not last:
+                    ib += 1
+                    while ib < tb.size and tb[ib] <= t:
+                        ib += 1
+                need_k1 = True
+                n_inplace = 0
+                continue
+        # stages (k[0] = f(t, y) is reused from the previous step unless the
+        # segment or road interval changed; the 7th stage is f(t1, y1))
         for st in range(0 if need_k1 else 1, 7):
             for i in range(ny):
                 acc_i = 0.0
@@ -608,7 +646,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
 
 @njit(cache=True, error_model="numpy", parallel=True)
 def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_out, rtol, atol, hmax,
-                    hfixed, w0, w1, k0, out, acc, info):
+                    hfixed, exact, w0, w1, k0, out, acc, info):
     """:func:`integrate` for ``N`` variants in parallel (threads over variants).
 
     Every argument of :func:`integrate` except the tolerances gets a leading
@@ -620,7 +658,7 @@ def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_ou
     for i in prange(n):
         if out is None:
             integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
-                      n_out[i], rtol, atol, hmax, hfixed, w0[i], w1[i], k0[i], None, acc[i], info[i])
+                      n_out[i], rtol, atol, hmax, hfixed, exact, w0[i], w1[i], k0[i], None, acc[i], info[i])
         else:
             integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
-                      n_out[i], rtol, atol, hmax, hfixed, w0[i], w1[i], k0[i], out[i], acc[i], info[i])
+                      n_out[i], rtol, atol, hmax, hfixed, exact, w0[i], w1[i], k0[i], out[i], acc[i], info[i])

@@ -110,6 +110,60 @@ def road_const(rp, ts):
 
 
 @njit(cache=True, error_model="numpy")
+def road_phasors(rp, ts, ph):
+    """The road over the interval that ``ts`` selects as ``x_r(t) = x_c + Re sum_m
+    alpha_m exp(i w_m (t - t_m))`` (constant, cosine-bump and sine terms active).
+
+    Writes ``ph[:, m] = (Re alpha_m, Im alpha_m, w_m (rad/s), t_m (s))`` and returns
+    ``(n, x_c)``; ``n = -1`` if a term varies otherwise there (STEP transition,
+    table). The same term formulas as :func:`road_eval`; the tests compare them.
+    """
+    n = 0
+    xc = 0.0
+    for i in range(int(rp[0])):
+        j = 1 + TERM_WIDTH * i
+        kind = int(rp[j])
+        a = rp[j + 1]
+        b = rp[j + 2]
+        c = rp[j + 3]
+        if kind == COS_BUMP:
+            if a <= ts < b:  # c/2 (1 - cos(w (t - a)))
+                xc += 0.5 * c
+                ph[0, n] = -0.5 * c
+                ph[1, n] = 0.0
+                ph[2, n] = 2.0 * math.pi / (b - a)
+                ph[3, n] = a
+                n += 1
+        elif kind == STEP:
+            if ts < a:
+                xc += b
+            elif ts >= c:
+                xc += rp[j + 4]
+            else:
+                return -1, 0.0
+        elif kind == HEAVISIDE:
+            if ts >= a:
+                xc += b
+        elif kind == SINE:
+            if rp[j + 4] <= ts < rp[j + 5]:  # a sin(w (t - t_s) + phase) = Re(-i a e^{i phase} e^{i w (t - t_s)})
+                ph[0, n] = a * math.sin(c)
+                ph[1, n] = -a * math.cos(c)
+                ph[2, n] = 2.0 * math.pi * b
+                ph[3, n] = rp[j + 4]
+                n += 1
+        else:  # TABLE
+            off = int(a)
+            m = int(b)
+            if ts < rp[off]:
+                xc += rp[off + m]
+            elif ts >= rp[off + m - 1]:
+                xc += rp[off + 2 * m - 1]
+            else:
+                return -1, 0.0
+    return n, xc
+
+
+@njit(cache=True, error_model="numpy")
 def road_eval_many(rp, t):
     """Vectorised :func:`road_eval` (right-continuous) for plotting and checks."""
     x = np.empty(t.size)

@@ -1,0 +1,534 @@
+"""Exact advance of the quarter car over a stretch where it is linear and time-invariant.
+
+Where the road is flat (``x_r = x0``, ``x_r' = 0``) and the damper force is
+``c0 + c1 v`` in one segment of its law, Eq. 6-7 are the affine system
+``y' = A y + b``. Its solution is ``y(t) = y_eq + exp(A (t - t_a)) (y(t_a) - y_eq)``
+about the equilibrium ``y_eq``, so the integrator can cross the whole stretch
+at once, exactly up to rounding, instead of in Runge-Kutta steps:
+
+* on the output grid the deviation from equilibrium is ``e_j = Phi^j e_0`` with
+  ``Phi = exp(A dt_out)``;
+* the sums of squares of the metric quantities (affine maps of the state) over
+  ``n`` grid points come from ``G = sum_j e_j e_j^T`` and ``s = sum_j e_j``,
+  which doubling gives in ``O(log n)`` 4x4 products;
+* a quantity's max and min are evaluated point by point only while a bound
+  could still beat the running value: with ``c1 >= 0`` and ``c_t >= 0`` the
+  mechanical energy about equilibrium
+  ``2E = m_s e1^2 + m_u e3^2 + k_s (e0 - e2)^2 + k_t e2^2`` never increases
+  (``E' = -c1 v^2 - c_t x_u'^2``), and ``|c^T e| <= sqrt(2E c^T P^-1 c)`` where
+  ``2E = e^T P e`` (Cauchy-Schwarz);
+* the same energy bound on the damper velocity proves that the law stays in
+  its segment for the rest of the stretch (no switching to locate).
+
+No I/O; arrays in, arrays out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_FM = {"contract", "reassoc", "nsz", "arcp"}
+_TAYLOR_DEGREE = 14  # with ||X||_1 <= 1/2 the truncation is below 0.5**15 / 15! ~ 2e-17
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _mm(a, b, c):
+    """``c = a @ b`` for 4x4 arrays (``c`` distinct from ``a`` and ``b``)."""
+    for i in range(4):
+        for j in range(4):
+            s = 0.0
+            for k in range(4):
+                s += a[i, k] * b[k, j]
+            c[i, j] = s
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _mv(a, x, y):
+    """``y = a @ x`` for a 4x4 array and 4-vectors (``y`` distinct from ``x``)."""
+    for i in range(4):
+        y[i] = a[i, 0] * x[0] + a[i, 1] * x[1] + a[i, 2] * x[2] + a[i, 3] * x[3]
+
+
+@njit(cache=True, error_model="numpy")
+def system_matrix(car, c1, a):
+    """``A`` of the deviation from equilibrium, Eq. 6-7 with force slope ``c1`` (N s/m).
+
+    ``car`` is the integrator's [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u];
+    state ``[x_s, x_s', x_u, x_u']``.
+    """
+    ks = car[2]
+    kt = car[3]
+    ct = car[4]
+    ims = car[5]
+    imu = car[6]
+    a[:, :] = 0.0
+    a[0, 1] = 1.0
+    a[1, 0] = -ks * ims
+    a[1, 1] = -c1 * ims
+    a[1, 2] = ks * ims
+    a[1, 3] = c1 * ims
+    a[2, 3] = 1.0
+    a[3, 0] = ks * imu
+    a[3, 1] = c1 * imu
+    a[3, 2] = -(ks + kt) * imu
+    a[3, 3] = -(c1 + ct) * imu
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def expm4(a, tau, out):
+    """``out = exp(a tau)`` for a 4x4 matrix ``a`` and ``tau >= 0``.
+
+    Scaling and squaring of the degree-14 Taylor polynomial, scaled so that
+    ``||a tau / 2^s||_1 <= 1/2``. Written by hand because SciPy's ``expm``
+    cannot be called from compiled code; the tests compare it with
+    ``scipy.linalg.expm``.
+    """
+    nrm = 0.0
+    for j in range(4):
+        col = 0.0
+        for i in range(4):
+            col += abs(a[i, j])
+        nrm = max(nrm, col)
+    nrm *= tau
+    s = 0
+    while nrm > 0.5:
+        nrm *= 0.5
+        s += 1
+    sc = tau * 0.5 ** s
+    x = np.empty((4, 4))
+    for i in range(4):
+        for j in range(4):
+            x[i, j] = a[i, j] * sc
+    p = np.eye(4)
+    w = np.empty((4, 4))
+    for k in range(_TAYLOR_DEGREE, 0, -1):  # Horner: p = I + x p / k
+        _mm(x, p, w)
+        inv = 1.0 / k
+        for i in range(4):
+            for j in range(4):
+                p[i, j] = w[i, j] * inv + (1.0 if i == j else 0.0)
+    for _ in range(s):
+        _mm(p, p, w)
+        p[:, :] = w
+    out[:, :] = p
+
+
+@njit(cache=True, error_model="numpy")
+def equilibrium(car, grav, c0, x0, y_eq):
+    """Static equilibrium of the affine system (force ``c0`` at v = 0, road at ``x0``, m)."""
+    d = -(c0 + car[0] * grav) / car[2]
+    xu = x0 - (car[0] + car[1]) * grav / car[3]
+    y_eq[0] = xu + d
+    y_eq[1] = 0.0
+    y_eq[2] = xu
+    y_eq[3] = 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def energy2(car, e):
+    """Twice the mechanical energy (J) of the deviation ``e`` from equilibrium."""
+    d = e[0] - e[2]
+    return car[0] * e[1] * e[1] + car[1] * e[3] * e[3] + car[2] * d * d + car[3] * e[2] * e[2]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def bound_coef(car, c):
+    """``c^T P^-1 c`` for the energy's ``2E = e^T P e``: ``|c^T e| <= sqrt(2E * this)``."""
+    ks = car[2]
+    kt = car[3]
+    return ((ks + kt) * c[0] * c[0] + 2.0 * ks * c[0] * c[2] + ks * c[2] * c[2]) / (ks * kt) \
+        + c[1] * c[1] * car[5] + c[3] * c[3] * car[6]
+
+
+@njit(cache=True, error_model="numpy")
+def stays_in_segment(car, grav, c0, c1, x0, y, lo, hi):
+    """True if the damper velocity provably stays in ``(lo, hi)`` for all later time
+    on this stretch (energy bound; needs ``c1 >= 0``, ``c_t >= 0``)."""
+    y_eq = np.empty(4)
+    equilibrium(car, grav, c0, x0, y_eq)
+    e = np.empty(4)
+    for i in range(4):
+        e[i] = y[i] - y_eq[i]
+    b = np.sqrt(energy2(car, e) * (car[5] + car[6])) * (1.0 + 1e-9)
+    return lo < -b and b < hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _quantities(y, car, grav, c0, c1, x0, q):
+    """The METRIC_NAMES quantities at state ``y`` on a flat road at ``x0``."""
+    return _quantities_r(y, car, grav, c0, c1, x0, 0.0, q)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _quantities_r(y, car, grav, c0, c1, xr, xrd, q):
+    """The METRIC_NAMES quantities at state ``y``, road ``(x_r, x_r')`` (the affine
+    form of the integrator's rhs); returns ``(damper force, tyre force)``."""
+    dd = y[0] - y[2]
+    v = y[1] - y[3]
+    f = c0 + c1 * v
+    tyre = car[3] * (xr - y[2]) + car[4] * (xrd - y[3])
+    q[0] = (-car[2] * dd - f) * car[5] - grav
+    q[1] = y[0]
+    q[2] = dd
+    q[3] = (car[2] * dd + tyre + f) * car[6] - grav
+    q[4] = tyre
+    q[5] = f
+    q[6] = v
+    return f, tyre
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _first_at_or_after(k_lo, k_hi, dt_out, tmin):
+    """Smallest ``k`` in ``[k_lo, k_hi]`` with ``k dt_out >= tmin`` (``k_hi`` if none)."""
+    est = tmin / dt_out - 2.0  # below the answer; the loop steps up to it
+    if est >= k_hi:
+        return k_hi
+    k = k_lo if est <= k_lo else int(est)
+    while k < k_hi and k * dt_out < tmin:
+        k += 1
+    return k
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _first_after(k_lo, k_hi, dt_out, tmax):
+    """Smallest ``k`` in ``[k_lo, k_hi]`` with ``k dt_out > tmax`` (``k_hi`` if none)."""
+    est = tmax / dt_out - 2.0
+    if est >= k_hi:
+        return k_hi
+    k = k_lo if est <= k_lo else int(est)
+    while k < k_hi and k * dt_out <= tmax:
+        k += 1
+    return k
+
+
+@njit(cache=True, error_model="numpy")
+def _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end):
+    """Grid points of the stretch ``[t, t_b)`` (and ``t_end`` if ``last``): ``[k_out, kb)``."""
+    if last:
+        return _first_after(k_out, n_out, dt_out, t_end + 1e-9 * dt_out)
+    return _first_at_or_after(k_out, n_out, dt_out, t_b)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _write_out(out, kk, tg, yj, xr, q, f, tyre):
+    out[0, kk] = tg
+    out[1, kk] = xr
+    out[2, kk] = yj[0]
+    out[3, kk] = yj[1]
+    out[4, kk] = q[0]
+    out[5, kk] = yj[2]
+    out[6, kk] = yj[3]
+    out[7, kk] = q[3]
+    out[8, kk] = q[2]
+    out[9, kk] = q[6]
+    out[10, kk] = f
+    out[11, kk] = tyre
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0, out,
+            fold):
+    """Advance the state ``y`` (4,) exactly from ``t`` to ``t_b`` and emit the grid points.
+
+    The road is ``x0`` plus the ``nph`` phasors ``ph`` of
+    :func:`.roads.road_phasors` (``nph = 0``: flat). Either writes the grid
+    points ``k >= k0`` into ``out`` (as the integrator's storing mode), or, with
+    ``out = None``, folds those in the window ``[w0, w1]`` into ``fold`` (max,
+    min, sum of squares per METRIC_NAMES quantity). Returns ``(next grid index,
+    number of points folded)``; ``y`` becomes the state at ``t_b``. Returns
+    ``(-1, 0)`` and leaves ``y`` alone if a phasor meets an undamped resonance.
+    """
+    if nph > 0:
+        return _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end,
+                               w0, w1, k0, out, fold)
+    nq = fold.shape[1]
+    a = np.empty((4, 4))
+    system_matrix(car, c1, a)
+    y_eq = np.empty(4)
+    equilibrium(car, grav, c0, x0, y_eq)
+    e = np.empty(4)
+    for i in range(4):
+        e[i] = y[i] - y_eq[i]
+    kb = _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end)
+    phi = np.empty((4, 4))
+    ej = np.empty(4)
+    w4 = np.empty(4)
+    yj = np.empty(4)
+    q = np.empty(nq)
+    n_pts = 0.0
+    if kb > k_out:
+        expm4(a, max(k_out * dt_out - t, 0.0), phi)
+        _mv(phi, e, ej)  # deviation at the first grid point
+        expm4(a, dt_out, phi)
+        if out is not None:
+            for k in range(k_out, kb):
+                if k >= k0:
+                    for i in range(4):
+                        yj[i] = ej[i] + y_eq[i]
+                    f, tyre = _quantities(yj, car, grav, c0, c1, x0, q)
+                    _write_out(out, k - k0, k * dt_out, yj, x0, q, f, tyre)
+                _mv(phi, ej, w4)
+                ej[:] = w4
+        else:
+            ka = _first_at_or_after(k_out, kb, dt_out, w0)
+            kz = _first_after(ka, kb, dt_out, w1)
+            n = kz - ka
+            if n > 0:
+                # deviation at the first point in the window: ej <- Phi^(ka - k_out) ej
+                _power_apply(phi, ka - k_out, ej)
+                _fold_exact(phi, ej, n, y_eq, car, grav, c0, c1, x0, fold, q)
+                n_pts = float(n)
+    # the state at t_b, from y(t) in one exponential (the same in both modes)
+    expm4(a, t_b - t, phi)
+    _mv(phi, e, w4)
+    for i in range(4):
+        y[i] = w4[i] + y_eq[i]
+    return kb, n_pts
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _power_apply(phi, n, x):
+    """``x <- phi^n x`` by binary powering."""
+    m = phi.copy()
+    w = np.empty((4, 4))
+    v = np.empty(4)
+    while n > 0:
+        if n & 1:
+            _mv(m, x, v)
+            x[:] = v
+        n >>= 1
+        if n > 0:
+            _mm(m, m, w)
+            m[:, :] = w
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
+    """Fold ``n`` grid points with deviations ``e_j = phi^j e0`` into ``fold``."""
+    nq = fold.shape[1]
+    # the quantities as affine maps of the deviation: q = cq @ e + qb
+    cq = np.empty((nq, 4))
+    qb = np.empty(nq)
+    _quantities(y_eq, car, grav, c0, c1, x0, qb)
+    u = np.empty(4)
+    qu = np.empty(nq)
+    for i in range(4):
+        for m in range(4):
+            u[m] = y_eq[m] + (1.0 if m == i else 0.0)
+        _quantities(u, car, grav, c0, c1, x0, qu)
+        for r in range(nq):
+            cq[r, i] = qu[r] - qb[r]
+    # sums of squares: g = sum e_j e_j^T, s = sum e_j by doubling
+    g = np.zeros((4, 4))
+    s = np.zeros(4)
+    pa = np.eye(4)  # phi^a, a = points summed so far
+    gb = np.empty((4, 4))  # the block of b points starting at e0
+    for i in range(4):
+        for j in range(4):
+            gb[i, j] = e0[i] * e0[j]
+    sb = e0.copy()
+    mb = phi.copy()  # phi^b
+    w = np.empty((4, 4))
+    w2 = np.empty((4, 4))
+    v = np.empty(4)
+    rem = n
+    while rem > 0:
+        if rem & 1:  # append the block: g += pa gb pa^T, s += pa sb, pa <- pa mb
+            _mm(pa, gb, w)
+            for i in range(4):
+                for j in range(4):
+                    acc = 0.0
+                    for k in range(4):
+                        acc += w[i, k] * pa[j, k]
+                    g[i, j] += acc
+            _mv(pa, sb, v)
+            for i in range(4):
+                s[i] += v[i]
+            _mm(pa, mb, w)
+            pa[:, :] = w
+        rem >>= 1
+        if rem > 0:  # double the block: gb += mb gb mb^T, sb += mb sb, mb <- mb^2
+            _mm(mb, gb, w)
+            for i in range(4):
+                for j in range(4):
+                    acc = 0.0
+                    for k in range(4):
+                        acc += w[i, k] * mb[j, k]
+                    w2[i, j] = acc
+            _mv(mb, sb, v)
+            for i in range(4):
+                gb[i, :] += w2[i, :]
+                sb[i] += v[i]
+            _mm(mb, mb, w)
+            mb[:, :] = w
+    for r in range(nq):
+        quad = 0.0
+        lin = 0.0
+        for i in range(4):
+            lin += cq[r, i] * s[i]
+            for j in range(4):
+                quad += cq[r, i] * g[i, j] * cq[r, j]
+        fold[2, r] += max(quad, 0.0) + 2.0 * qb[r] * lin + n * qb[r] * qb[r]
+    # peaks: point by point while the energy bound could beat the running max/min
+    kq = np.empty(nq)
+    live = np.ones(nq, dtype=np.bool_)
+    for r in range(nq):
+        kq[r] = bound_coef(car, cq[r])
+    n_live = nq
+    ej = e0.copy()
+    yj = np.empty(4)
+    for j in range(n):
+        e2 = energy2(car, ej)
+        for i in range(4):
+            yj[i] = ej[i] + y_eq[i]
+        _quantities(yj, car, grav, c0, c1, x0, q)
+        for r in range(nq):
+            if live[r]:
+                b = np.sqrt(max(e2, 0.0) * kq[r]) * (1.0 + 1e-12)
+                if qb[r] + b <= fold[0, r] and qb[r] - b >= fold[1, r]:
+                    live[r] = False  # E never increases: no later point can beat max/min
+                    n_live -= 1
+                else:
+                    fold[0, r] = max(fold[0, r], q[r])
+                    fold[1, r] = min(fold[1, r], q[r])
+        if n_live == 0:
+            break
+        _mv(phi, ej, v)
+        ej[:] = v
+
+
+@njit(cache=True, error_model="numpy")
+def _particular(a, car, w, yp):
+    """Response ``yp`` (complex 4-vector) to the road ``x_r = exp(i w t)``:
+    ``(i w I - A) yp = (0, 0, 0, (k_t + i w c_t) / m_u)``. False if singular."""
+    m = np.empty((4, 4), dtype=np.complex128)
+    for i in range(4):
+        for j in range(4):
+            m[i, j] = -a[i, j] + (1j * w if i == j else 0.0)
+    rhs = np.zeros(4, dtype=np.complex128)
+    rhs[3] = (car[3] + 1j * w * car[4]) * car[6]
+    # Gaussian elimination with partial pivoting (4x4; np.linalg.solve would go
+    # through LAPACK's workspace for every stretch)
+    for c in range(4):
+        piv = c
+        for r in range(c + 1, 4):
+            if abs(m[r, c]) > abs(m[piv, c]):
+                piv = r
+        if not abs(m[piv, c]) > 1e-12 * (1.0 + abs(w)):
+            return False
+        if piv != c:
+            for j in range(4):
+                tmp = m[c, j]
+                m[c, j] = m[piv, j]
+                m[piv, j] = tmp
+            tmp = rhs[c]
+            rhs[c] = rhs[piv]
+            rhs[piv] = tmp
+        for r in range(c + 1, 4):
+            fct = m[r, c] / m[c, c]
+            for j in range(c, 4):
+                m[r, j] -= fct * m[c, j]
+            rhs[r] -= fct * rhs[c]
+    for c in range(3, -1, -1):
+        acc = rhs[c]
+        for j in range(c + 1, 4):
+            acc -= m[c, j] * yp[j]
+        yp[c] = acc / m[c, c]
+    for i in range(4):
+        if not (np.isfinite(yp[i].real) and np.isfinite(yp[i].imag)):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _phasor_part(nph, ph, yps, tq, yp):
+    """Particular solution ``yp`` (4,) and road ``(x_r - x_c, x_r')`` at time ``tq``."""
+    for i in range(4):
+        yp[i] = 0.0
+    xr = 0.0
+    xrd = 0.0
+    for m in range(nph):
+        w = ph[2, m]
+        z = complex(ph[0, m], ph[1, m]) * np.exp(1j * (w * (tq - ph[3, m])))
+        xr += z.real
+        xrd += (1j * w * z).real
+        for i in range(4):
+            yp[i] += (yps[m, i] * z).real
+    return xr, xrd
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FM)
+def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0,
+                    out, fold):
+    """:func:`advance` on a road of sinusoids: ``y = y_eq + Re sum_m alpha_m Y_m e^{i w_m t}
+    + exp(A (t' - t)) e_h`` with the homogeneous part ``e_h`` fixed by ``y(t)``;
+    every grid point is evaluated (the stretches are short: a bump, a sine road)."""
+    nq = fold.shape[1]
+    a = np.empty((4, 4))
+    system_matrix(car, c1, a)
+    y_eq = np.empty(4)
+    equilibrium(car, grav, c0, x0, y_eq)
+    yps = np.empty((nph, 4), dtype=np.complex128)
+    yp = np.empty(4, dtype=np.complex128)
+    for m in range(nph):
+        if not _particular(a, car, ph[2, m], yp):
+            return -1, 0.0
+        yps[m, :] = yp
+    ypr = np.empty(4)
+    _phasor_part(nph, ph, yps, t, ypr)
+    eh = np.empty(4)  # homogeneous part at t
+    for i in range(4):
+        eh[i] = y[i] - y_eq[i] - ypr[i]
+    kb = _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end)
+    phi = np.empty((4, 4))
+    ej = np.empty(4)
+    w4 = np.empty(4)
+    yj = np.empty(4)
+    q = np.empty(nq)
+    n_pts = 0.0
+    if kb > k_out:
+        tg0 = k_out * dt_out
+        expm4(a, max(tg0 - t, 0.0), phi)
+        _mv(phi, eh, ej)
+        expm4(a, dt_out, phi)
+        # phasors at the first grid point and their rotation per grid step
+        z = np.empty(nph, dtype=np.complex128)
+        rot = np.empty(nph, dtype=np.complex128)
+        for m in range(nph):
+            z[m] = complex(ph[0, m], ph[1, m]) * np.exp(1j * (ph[2, m] * (tg0 - ph[3, m])))
+            rot[m] = np.exp(1j * (ph[2, m] * dt_out))
+        for k in range(k_out, kb):
+            tg = k * dt_out
+            xr = x0
+            xrd = 0.0
+            for i in range(4):
+                yj[i] = ej[i] + y_eq[i]
+            for m in range(nph):
+                zm = z[m]
+                xr += zm.real
+                xrd += (1j * ph[2, m] * zm).real
+                for i in range(4):
+                    yj[i] += (yps[m, i] * zm).real
+                z[m] = zm * rot[m]
+            if out is not None:
+                if k >= k0:
+                    f, tyre = _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
+                    _write_out(out, k - k0, tg, yj, xr, q, f, tyre)
+            elif w0 <= tg <= w1:
+                _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
+                for r in range(nq):
+                    v = q[r]
+                    fold[0, r] = max(fold[0, r], v)
+                    fold[1, r] = min(fold[1, r], v)
+                    fold[2, r] += v * v
+                n_pts += 1.0
+            _mv(phi, ej, w4)
+            ej[:] = w4
+    # the state at t_b: particular part there plus the homogeneous part carried from t
+    expm4(a, t_b - t, phi)
+    _mv(phi, eh, w4)
+    _phasor_part(nph, ph, yps, t_b, ypr)
+    for i in range(4):
+        y[i] = w4[i] + y_eq[i] + ypr[i]
+    return kb, n_pts
