@@ -10,6 +10,11 @@ For each damper law of the paper, one 10 s paper-bump run with output on a
   (rtol 1e-7, atol 1e-10) and with ``MATCHED`` tolerances (rtol 3e-6,
   atol 3e-9), still more accurate than the baseline on every law and
   measure (the printed errors show it);
+* the same at ``MATCHED`` tolerances with ``exact_linear=False`` ("steps only"):
+  Runge-Kutta everywhere. With the default ``exact_linear=True`` the linear law
+  takes no step at all on this road (the bumps and flat stretches are crossed
+  with the exact solution, :mod:`quartercar.kernels.lti`), so its "default" and
+  "matched" rows measure that path and "steps only" the integrator;
 * accuracy of both against a reference: ``solve_ivp(method="DOP853",
   rtol=1e-12, atol=1e-14)`` integrated interval by interval between the
   road's breakpoints (so the reference never steps over a bump edge).
@@ -33,6 +38,7 @@ from quartercar.studies.paper_defaults import paper_c_c2
 #: the baseline needs a step limit, or after the flat first 0.5 s it steps over the bump
 MAX_STEP = 0.01
 MATCHED = qc.SolverOptions(rtol=3e-6, atol=3e-9)
+STEPS_ONLY = qc.SolverOptions(rtol=3e-6, atol=3e-9, exact_linear=False)
 
 
 def python_rhs(car, damper, road):
@@ -93,7 +99,7 @@ def main() -> None:
     t0 = time.perf_counter()
     qc.simulate(car, laws["linear"], road)
     print(f"first call (compile or cache load): {time.perf_counter() - t0:.2f} s")
-    print(f"{'law':22s} {'tolerance':>9s} {'solve_ivp ms':>12s} {'quartercar ms':>13s} {'ratio':>7s} "
+    print(f"{'law':22s} {'tolerance':>10s} {'solve_ivp ms':>12s} {'quartercar ms':>13s} {'ratio':>7s} "
           f"{'err acc ivp':>11s} {'err acc qc':>11s} {'err peaks ivp':>13s} {'err peaks qc':>12s}")
     for name, law in laws.items():
         y_ref, a_ref = reference(car, law, road, t)
@@ -107,7 +113,7 @@ def main() -> None:
         e_b = np.abs(a_b - a_ref).max() / scale
         p_ref = peaks(y_ref, a_ref)
         ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
-        for label, opts in (("default", None), ("matched", MATCHED)):
+        for label, opts in (("default", None), ("matched", MATCHED), ("steps only", STEPS_ONLY)):
             qc.simulate(car, law, road, solver=opts)  # warm
             tq = []
             for _ in range(args.repeat * 20):
@@ -118,7 +124,7 @@ def main() -> None:
             e_q = np.abs(r.body_acc - a_ref).max() / scale
             ep_q = np.abs(peaks(y_q, r.body_acc) / p_ref - 1).max()
             mq = np.median(tq)
-            print(f"{name:22s} {label:>9s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {mb / mq:7.0f} {e_b:11.2e} {e_q:11.2e} "
+            print(f"{name:22s} {label:>10s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {mb / mq:7.0f} {e_b:11.2e} {e_q:11.2e} "
                   f"{ep_b:13.2e} {ep_q:12.2e}", flush=True)
 
 
