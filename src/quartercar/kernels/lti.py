@@ -141,16 +141,20 @@ def bound_coef(car, c):
         + c[1] * c[1] * car[5] + c[3] * c[3] * car[6]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def stays_in_segment(car, grav, c0, c1, x0, y, lo, hi):
     """True if the damper velocity provably stays in ``(lo, hi)`` for all later time
-    on this stretch (energy bound; needs ``c1 >= 0``, ``c_t >= 0``)."""
-    y_eq = np.empty(4)
-    equilibrium(car, grav, c0, x0, y_eq)
-    e = np.empty(4)
-    for i in range(4):
-        e[i] = y[i] - y_eq[i]
-    b = np.sqrt(energy2(car, e) * (car[5] + car[6])) * (1.0 + 1e-9)
+    on this stretch (energy bound; needs ``c1 >= 0``, ``c_t >= 0``). Scalars only and
+    inlined: the integrator asks before every step on a flat road (an allocating
+    call there measured 20 % off the piecewise law's runs)."""
+    if not lo < 0.0 < hi:  # v = 0 at equilibrium must lie inside (the paper's bands meet at 0)
+        return False
+    d_eq = -(c0 + car[0] * grav) / car[2]
+    xu_eq = x0 - (car[0] + car[1]) * grav / car[3]
+    e2 = y[2] - xu_eq
+    d = (y[0] - y[2]) - d_eq
+    en2 = car[0] * y[1] * y[1] + car[1] * y[3] * y[3] + car[2] * d * d + car[3] * e2 * e2
+    b = np.sqrt(en2 * (car[5] + car[6])) * (1.0 + 1e-9)
     return lo < -b and b < hi
 
 
