@@ -40,7 +40,7 @@ from .laws import (
     law_switch_var,
 )
 from .lti import advance as lti_advance
-from .lti import stays_in_segment
+from .lti import stays_in_segment, write_row
 from .roads import road_const, road_eval, road_phasors
 
 # Output rows of ``out`` (row 0 is time).
@@ -586,19 +586,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             _dense(theta, y, r2, r3, r4, r5, yt)
             f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, lp, seg, rp, work)
             if out is not None:
-                kk = k_out - k0
-                out[0, kk] = tg
-                out[1, kk] = xr
-                out[2, kk] = yt[0]
-                out[3, kk] = yt[1]
-                out[4, kk] = work[1]
-                out[5, kk] = yt[2]
-                out[6, kk] = yt[3]
-                out[7, kk] = work[3]
-                out[8, kk] = yt[0] - yt[2]
-                out[9, kk] = yt[1] - yt[3]
-                out[10, kk] = f
-                out[11, kk] = tyre
+                write_row(out, k_out - k0, tg, xr, yt, work[1], work[3], f, tyre)
                 k_out += 1
                 continue
             q0 = work[1]

@@ -215,17 +215,19 @@ def _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _write_out(out, kk, tg, yj, xr, q, f, tyre):
+def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
+    """Column ``kk`` of the integrator's output (OUTPUT_NAMES order) at time ``tg``: road
+    ``xr``, state ``y``, body and wheel accelerations, damper and tyre forces."""
     out[0, kk] = tg
     out[1, kk] = xr
-    out[2, kk] = yj[0]
-    out[3, kk] = yj[1]
-    out[4, kk] = q[0]
-    out[5, kk] = yj[2]
-    out[6, kk] = yj[3]
-    out[7, kk] = q[3]
-    out[8, kk] = q[2]
-    out[9, kk] = q[6]
+    out[2, kk] = y[0]
+    out[3, kk] = y[1]
+    out[4, kk] = acc_s
+    out[5, kk] = y[2]
+    out[6, kk] = y[3]
+    out[7, kk] = acc_u
+    out[8, kk] = y[0] - y[2]
+    out[9, kk] = y[1] - y[3]
     out[10, kk] = f
     out[11, kk] = tyre
 
@@ -271,7 +273,7 @@ def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, las
                     for i in range(4):
                         yj[i] = ej[i] + y_eq[i]
                     f, tyre = _quantities(yj, car, grav, c0, c1, x0, q)
-                    _write_out(out, k - k0, k * dt_out, yj, x0, q, f, tyre)
+                    write_row(out, k - k0, k * dt_out, x0, yj, q[0], q[3], f, tyre)
                 _mv(phi, ej, w4)
                 ej[:] = w4
         else:
@@ -518,7 +520,7 @@ def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_
             if out is not None:
                 if k >= k0:
                     f, tyre = _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
-                    _write_out(out, k - k0, tg, yj, xr, q, f, tyre)
+                    write_row(out, k - k0, tg, xr, yj, q[0], q[3], f, tyre)
             elif w0 <= tg <= w1:
                 _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
                 for r in range(nq):
