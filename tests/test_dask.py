@@ -55,10 +55,12 @@ def test_cli_with_scheduler(tmp_path, cluster):
     r2 = subprocess.run(args + ["--out", str(tmp_path / "b.parquet")], capture_output=True, text=True, env=env,
                         timeout=300)
     assert r2.returncode == 0, r2.stderr
-    # Known gap: on a clean CI machine the two differed in the last bit of 2 of 12 peaks
-    # (cause not found yet); agreement to rounding is checked until it is.
-    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "a.parquet"), pd.read_parquet(tmp_path / "b.parquet"),
-                                  check_exact=False, rtol=1e-14, atol=0.0)
+    # bit for bit: the workers may run a freshly compiled kernel and this process
+    # a cached one (or the reverse); the kernels use IEEE arithmetic so that this
+    # cannot change a result (see test_kernel_has_no_fastmath)
+    a, b = pd.read_parquet(tmp_path / "a.parquet"), pd.read_parquet(tmp_path / "b.parquet")
+    assert list(a.columns) == list(b.columns)
+    assert a.to_numpy(dtype=float).tobytes() == b.to_numpy(dtype=float).tobytes()
 
 
 def _free_port() -> int:

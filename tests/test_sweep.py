@@ -128,6 +128,51 @@ def test_rows_agree_with_single_simulate_runs(tmp_path, damper, params):
     assert not sw.chunk_dir(tmp_path / "out.csv").exists()
 
 
+def test_rows_do_not_depend_on_threads_or_blocks():
+    """A variant's numbers are the same whichever thread and block ran it: one
+    thread against two, and 150 variants (blocks of 19 on two threads) against
+    the same variants run one at a time, at block edges."""
+    import numba
+
+    from quartercar import batch
+
+    d = spec({"k_s": {"min": 15e3, "max": 40e3}, "c_s": {"min": 500.0, "max": 6000.0}}, 150)
+    design = d.design()
+    packed = sw.pack_design(d.base, design)
+    two = run_packed(packed, 3.0)[0]
+    old = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        one = run_packed(packed, 3.0)[0]
+    finally:
+        numba.set_num_threads(old)
+    assert one.tobytes() == two.tobytes()
+    singles = np.concatenate([run_packed(packed.take(slice(i, i + 1)), 3.0)[0] for i in (0, 18, 19, 38, 149)])
+    assert singles.tobytes() == two[[0, 18, 19, 38, 149]].tobytes()
+    assert batch.n_threads() == old
+
+
+def test_kernel_has_no_fastmath():
+    """Every compiled kernel function uses IEEE arithmetic: with fastmath a freshly
+    compiled kernel and the cached one differed in the last bit (so a Dask worker
+    and a local run could disagree)."""
+    import importlib
+    import pkgutil
+
+    from numba.core.registry import CPUDispatcher
+
+    import quartercar.kernels as k
+
+    seen = 0
+    for info in pkgutil.iter_modules(k.__path__):
+        mod = importlib.import_module(f"quartercar.kernels.{info.name}")
+        for name, f in vars(mod).items():
+            if isinstance(f, CPUDispatcher):
+                seen += 1
+                assert not f.targetoptions.get("fastmath"), f"{info.name}.{name}"
+    assert seen > 20
+
+
 # --------------------------------------------------------------------------- bad specs
 @pytest.mark.parametrize("params,samples,message", [
     ({"k_x": {"min": 1.0, "max": 2.0}}, 10, "'parameters.k_x' is unknown"),

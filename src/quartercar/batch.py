@@ -155,6 +155,38 @@ def _per_variant(name: str, value, n: int) -> np.ndarray:
     return a
 
 
+def n_threads() -> int:
+    """Threads a batch runs on: Numba's thread count (``numba.set_num_threads``
+    or ``NUMBA_NUM_THREADS``; default one per core)."""
+    import numba
+
+    return max(1, int(numba.get_num_threads()))
+
+
+def _run_blocks(args: tuple, n: int) -> None:
+    """Run the kernel over variants ``0 .. n-1`` in blocks on a thread pool.
+
+    The kernel releases the GIL, so the blocks run in parallel; small blocks
+    balance the load (a lightly damped variant takes several times the steps of
+    a well damped one). Each variant's numbers do not depend on its block or
+    thread.
+    """
+    threads = min(n_threads(), n)
+    if threads <= 1:
+        _ki.integrate_batch(*args, 0, n)
+        return
+    size = max(1, min(_BLOCK, -(-n // (4 * threads))))
+    starts = range(0, n, size)
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(threads) as pool:
+        for f in [pool.submit(_ki.integrate_batch, *args, a, min(a + size, n)) for a in starts]:
+            f.result()
+
+
+_BLOCK = 64  # variants per block: about 5 ms of work, against ~20 us to dispatch it
+
+
 def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, solver: SolverOptions | None = None,
                store: bool = False, store_from=0.0, on_error: str = "raise"):
     """Run a :class:`PackedBatch` through the kernel.
@@ -185,9 +217,10 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     out = np.full((n, _ki.N_OUT, m), np.nan) if store else None
     acc = np.empty((n, _ki.N_METRIC, 4))
     info = np.zeros((n, _ki.N_INFO))
-    _ki.integrate_batch(packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
-                        t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
-                        bool(solver.exact_linear), w0, w1, k0, out, acc, info)
+    args = (packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
+            t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
+            bool(solver.exact_linear), w0, w1, k0, out, acc, info)
+    _run_blocks(args, n)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
         try:

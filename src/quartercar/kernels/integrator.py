@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .laws import (
     law_affine,
@@ -282,11 +282,14 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
     return k_out, s0
 
 
-# Floating-point contraction (FMA), reassociation, reciprocals and no signed zeros:
-# rounding-level changes only; NaN and infinity keep their IEEE meaning (no
-# "nnan"/"ninf"), so the non-finite-state checks still work. Measured: 8-20 % off
-# a paper-bump run.
-@njit(cache=True, error_model="numpy", fastmath={"contract", "reassoc", "nsz", "arcp"})
+# No fastmath, on purpose (here and in every kernel module). With contraction or
+# reassociation allowed, the rounding depends on how LLVM optimised the code: a
+# freshly compiled batch kernel and the same kernel loaded from the on-disk cache
+# differed in the last bit of 35 of the 288 numbers of a 12-variant sweep, so a
+# Dask worker and a local run could disagree. With IEEE arithmetic every result
+# is independent of the compilation path (the same sweep: 0 of 288). Cost: a few
+# per cent of run time.
+@njit(cache=True, error_model="numpy")
 def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
               exact, w0, w1, k0, out, acc, info):
     """Integrate one quarter car from ``t = 0`` to ``t_end``.
@@ -632,18 +635,20 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     acc[0, 3] = cnt
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
+@njit(cache=True, error_model="numpy", nogil=True)
 def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_out, rtol, atol, hmax,
-                    hfixed, exact, w0, w1, k0, out, acc, info):
-    """:func:`integrate` for ``N`` variants in parallel (threads over variants).
+                    hfixed, exact, w0, w1, k0, out, acc, info, start, stop):
+    """:func:`integrate` for variants ``start`` to ``stop - 1`` of a batch, in turn.
 
     Every argument of :func:`integrate` except the tolerances gets a leading
     axis of length ``N``; ``ny[i]`` is the state size of variant ``i`` (rows
     of ``y_init`` are padded); ``out`` is (N, N_OUT, m) or None (metrics only);
     ``acc`` is (N, N_METRIC, 4) and ``info`` (N, N_INFO).
+
+    It releases the GIL: :func:`quartercar.batch.run_packed` runs blocks of
+    variants on a pool of threads.
     """
-    n = car.shape[0]
-    for i in prange(n):
+    for i in range(start, stop):
         if out is None:
             integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
                       n_out[i], rtol, atol, hmax, hfixed, exact, w0[i], w1[i], k0[i], None, acc[i], info[i])

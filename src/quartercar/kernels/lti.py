@@ -28,7 +28,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-_FM = {"contract", "reassoc", "nsz", "arcp"}
 _TAYLOR_DEGREE = 14  # with ||X||_1 <= 1/2 the truncation is below 0.5**15 / 15! ~ 2e-17
 
 
@@ -75,7 +74,7 @@ def system_matrix(car, c1, a):
     a[3, 3] = -(c1 + ct) * imu
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy")
 def expm4(a, tau, out):
     """``out = exp(a tau)`` for a 4x4 matrix ``a`` and ``tau >= 0``.
 
@@ -232,7 +231,7 @@ def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
     out[11, kk] = tyre
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy")
 def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0, out,
             fold):
     """Advance the state ``y`` (4,) exactly from ``t`` to ``t_b`` and emit the grid points.
@@ -293,7 +292,7 @@ def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, las
     return kb, n_pts
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy")
 def _power_apply(phi, n, x):
     """``x <- phi^n x`` by binary powering."""
     m = phi.copy()
@@ -309,7 +308,7 @@ def _power_apply(phi, n, x):
             m[:, :] = w
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy")
 def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
     """Fold ``n`` grid points with deviations ``e_j = phi^j e0`` into ``fold``."""
     nq = fold.shape[1]
@@ -464,7 +463,7 @@ def _phasor_part(nph, ph, yps, tq, yp):
     return xr, xrd
 
 
-@njit(cache=True, error_model="numpy", fastmath=_FM)
+@njit(cache=True, error_model="numpy")
 def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0,
                     out, fold):
     """:func:`advance` on a road of sinusoids: ``y = y_eq + Re sum_m alpha_m Y_m e^{i w_m t}

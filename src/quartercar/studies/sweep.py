@@ -565,8 +565,8 @@ def load_spec(path: str | Path, samples: int | None = None, sections: set[str] =
 def run_chunk(packed: PackedBatch, t_end: float, dt_out: float, window, solver: SolverOptions) -> np.ndarray:
     """Metrics (rows x METRIC_COLUMNS) and status of one chunk; what a Dask worker runs."""
     # Writable C-contiguous copies: a chunk unpickled on a Dask worker arrives as
-    # read-only arrays, which Numba compiles as a separate specialisation whose
-    # floating-point rounding may differ in the last bit from a local run's.
+    # read-only arrays, for which Numba would compile (and a first run wait for)
+    # a second specialisation of the kernel.
     packed = PackedBatch(*(np.array(getattr(packed, f), order="C", copy=True) for f in packed.__dataclass_fields__))
     acc, info, *_ = run_packed(packed, t_end, dt_out=dt_out, window=window, solver=solver, on_error="nan")
     m = metrics_frame(acc).to_numpy()
