@@ -363,7 +363,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
     h_after = h  # proposal to resume with after a located step
     facmax = 5.0
     log_err_old = _LOG_ERR_MIN  # log of the previous accepted step's error norm (floored)
-    k_out = 0
+    k_out = np.int64(0)  # not the literal 0: Numba would compile the exact path twice (for Literal[int](0) and int64)
     need_k1 = True
     seg_next = seg
     edge_next = 0

@@ -49,6 +49,30 @@ def _mv(a, x, y):
         y[i] = a[i, 0] * x[0] + a[i, 1] * x[1] + a[i, 2] * x[2] + a[i, 3] * x[3]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _copy(src, dst):
+    """``dst[:] = src`` for 4-vectors, as a loop (a slice assignment compiles
+    Numba's broadcasting and its error messages: seconds per first call)."""
+    for i in range(4):
+        dst[i] = src[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _copy44(src, dst):
+    """``dst[:, :] = src`` for 4x4 arrays, as loops (see :func:`_copy`)."""
+    for i in range(4):
+        for j in range(4):
+            dst[i, j] = src[i, j]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _eye(p):
+    """``p = I`` (4x4)."""
+    for i in range(4):
+        for j in range(4):
+            p[i, j] = 1.0 if i == j else 0.0
+
+
 @njit(cache=True, error_model="numpy")
 def system_matrix(car, c1, a):
     """``A`` of the deviation from equilibrium, Eq. 6-7 with force slope ``c1`` (N s/m).
@@ -61,7 +85,9 @@ def system_matrix(car, c1, a):
     ct = car[4]
     ims = car[5]
     imu = car[6]
-    a[:, :] = 0.0
+    for i in range(4):
+        for j in range(4):
+            a[i, j] = 0.0
     a[0, 1] = 1.0
     a[1, 0] = -ks * ims
     a[1, 1] = -c1 * ims
@@ -99,7 +125,8 @@ def expm4(a, tau, out):
     for i in range(4):
         for j in range(4):
             x[i, j] = a[i, j] * sc
-    p = np.eye(4)
+    p = np.empty((4, 4))
+    _eye(p)
     w = np.empty((4, 4))
     for k in range(_TAYLOR_DEGREE, 0, -1):  # Horner: p = I + x p / k
         _mm(x, p, w)
@@ -109,8 +136,8 @@ def expm4(a, tau, out):
                 p[i, j] = w[i, j] * inv + (1.0 if i == j else 0.0)
     for _ in range(s):
         _mm(p, p, w)
-        p[:, :] = w
-    out[:, :] = p
+        _copy44(w, p)
+    _copy44(p, out)
 
 
 @njit(cache=True, error_model="numpy")
@@ -274,7 +301,7 @@ def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, las
                     f, tyre = _quantities(yj, car, grav, c0, c1, x0, q)
                     write_row(out, k - k0, k * dt_out, x0, yj, q[0], q[3], f, tyre)
                 _mv(phi, ej, w4)
-                ej[:] = w4
+                _copy(w4, ej)
         else:
             ka = _first_at_or_after(k_out, kb, dt_out, w0)
             kz = _first_after(ka, kb, dt_out, w1)
@@ -301,11 +328,11 @@ def _power_apply(phi, n, x):
     while n > 0:
         if n & 1:
             _mv(m, x, v)
-            x[:] = v
+            _copy(v, x)
         n >>= 1
         if n > 0:
             _mm(m, m, w)
-            m[:, :] = w
+            _copy44(w, m)
 
 
 @njit(cache=True, error_model="numpy")
@@ -327,7 +354,8 @@ def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
     # sums of squares: g = sum e_j e_j^T, s = sum e_j by doubling
     g = np.zeros((4, 4))
     s = np.zeros(4)
-    pa = np.eye(4)  # phi^a, a = points summed so far
+    pa = np.empty((4, 4))  # phi^a, a = points summed so far
+    _eye(pa)
     gb = np.empty((4, 4))  # the block of b points starting at e0
     for i in range(4):
         for j in range(4):
@@ -351,7 +379,7 @@ def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
             for i in range(4):
                 s[i] += v[i]
             _mm(pa, mb, w)
-            pa[:, :] = w
+            _copy44(w, pa)
         rem >>= 1
         if rem > 0:  # double the block: gb += mb gb mb^T, sb += mb sb, mb <- mb^2
             _mm(mb, gb, w)
@@ -363,10 +391,11 @@ def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
                     w2[i, j] = acc
             _mv(mb, sb, v)
             for i in range(4):
-                gb[i, :] += w2[i, :]
+                for j in range(4):
+                    gb[i, j] += w2[i, j]
                 sb[i] += v[i]
             _mm(mb, mb, w)
-            mb[:, :] = w
+            _copy44(w, mb)
     for r in range(nq):
         quad = 0.0
         lin = 0.0
@@ -400,7 +429,7 @@ def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
         if n_live == 0:
             break
         _mv(phi, ej, v)
-        ej[:] = v
+        _copy(v, ej)
 
 
 @njit(cache=True, error_model="numpy")
@@ -479,7 +508,8 @@ def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_
     for m in range(nph):
         if not _particular(a, car, ph[2, m], yp):
             return -1, 0.0
-        yps[m, :] = yp
+        for i in range(4):
+            yps[m, i] = yp[i]
     ypr = np.empty(4)
     _phasor_part(nph, ph, yps, t, ypr)
     eh = np.empty(4)  # homogeneous part at t
@@ -529,7 +559,7 @@ def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_
                     fold[2, r] += v * v
                 n_pts += 1.0
             _mv(phi, ej, w4)
-            ej[:] = w4
+            _copy(w4, ej)
     # the state at t_b: particular part there plus the homogeneous part carried from t
     expm4(a, t_b - t, phi)
     _mv(phi, eh, w4)
