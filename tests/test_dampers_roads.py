@@ -106,3 +106,19 @@ def test_batch_rows_equal_single_runs():
     h = qc.batch.simulate_batch(car, laws[:2], road, store=True, store_from=2.0)
     ref = qc.simulate(car, laws[1], road)
     assert np.array_equal(h.result(1).body_acc, ref.body_acc[2000:])
+
+
+def test_storing_batch_has_the_same_metrics():
+    """store=True keeps the histories and gives the same metrics as store=False
+    (they were once -inf: the storing kernel folds no metrics)."""
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    laws = [qc.dampers.Linear(1000.0), qc.dampers.Piecewise.paper(643.0)]
+    a = qc.batch.simulate_batch(car, laws, road, 4.0, window=(0.5, 3.5), store=True, store_from=1.0)
+    b = qc.batch.simulate_batch(car, laws, road, 4.0, window=(0.5, 3.5))
+    assert a.metrics.to_numpy().tobytes() == b.metrics.to_numpy().tobytes()
+    assert np.all(np.isfinite(a.metrics.to_numpy()))
+    for i, law in enumerate(laws):
+        m = qc.simulate(car, law, road, 4.0).metrics(window=(0.5, 3.5))
+        for col in a.metrics.columns:
+            assert a.metrics[col].iloc[i] == pytest.approx(m[col], rel=1e-9, abs=1e-12), (i, col)
+        assert np.array_equal(a.result(i).wheel_acc, qc.simulate(car, law, road, 4.0).wheel_acc[1000:])

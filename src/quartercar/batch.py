@@ -219,8 +219,10 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     info = np.zeros((n, _ki.N_INFO))
     args = (packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
             t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
-            bool(solver.exact_linear), w0, w1, k0, out, acc, info)
-    _run_blocks(args, n)
+            bool(solver.exact_linear), w0, w1, k0)
+    _run_blocks(args + (None, acc, info), n)  # the metrics
+    if store:  # and the histories: a second run in the storing mode (the same steps)
+        _run_blocks(args + (out, None, np.zeros((n, _ki.N_INFO))), n)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
         try:

@@ -256,12 +256,11 @@ def simulate(
     kind, lp = damper.kernel_spec()
     lp = _laws.as_kernel_params(kind, lp)
     out = np.empty((_ki.N_OUT, n_out))
-    acc = np.empty((_ki.N_METRIC, 4))
     info = np.zeros(_ki.N_INFO)
     _ki.integrate(
         car.as_array(), grav, kind, lp, road.kernel_params(), road.breakpoints(), y, float(t_end),
         float(dt_out), n_out, solver.rtol, solver.atol, solver.max_step,
-        solver.fixed_step or 0.0, bool(solver.exact_linear), 0.0, float(t_end), 0, out, acc, info,
+        solver.fixed_step or 0.0, bool(solver.exact_linear), 0.0, float(t_end), 0, out, None, info,
     )
     check_info(info)
     stats = {

@@ -309,12 +309,16 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         provably stays in one linear segment exactly (matrix exponential, see
         :mod:`.lti`) instead of in steps
     w0, w1 : metric window, s
-    k0, out : with an array ``out`` (N_OUT, n_out - k0), write the grid points
-        ``k >= k0`` into it; with ``out = None``, accumulate into ``acc``
-        (N_METRIC, 4) the max, min, sum of squares and (row 0 only) count of the
-        METRIC_NAMES quantities in the window. ``out is None`` is decided when
-        Numba compiles (one specialisation per mode, each without the other's
-        code: sharing one measured 20-40 % slower storing runs).
+    k0, out, acc : two modes. Storing: ``out`` an array (N_OUT, n_out - k0)
+        and ``acc = None``: write the grid points ``k >= k0`` into ``out``.
+        Metrics only: ``out = None`` and ``acc`` an array (N_METRIC, 4):
+        accumulate the max, min, sum of squares and (row 0 only) count of the
+        METRIC_NAMES quantities in the window. The mode is decided when Numba
+        compiles: one specialisation per mode, each without the other's code
+        (sharing one measured 20-40 % slower storing runs, and compiling both
+        costs first-call time). Numba drops a branch only when it tests an
+        argument that is None, so each mode's code sits under a test of the
+        argument that is None in the other mode.
     info : (N_INFO,) status, failure time, failing component, step counters
     """
     car = np.empty(7)  # [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u]
@@ -414,7 +418,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             last = t_lim >= t_end
             if nph >= 0:
                 kb, n_pts = lti_advance(car, grav, c0, c1, xc, nph, ph, y, t, t_lim, k_out, n_out, dt_out, last,
-                                        t_end, w0, w1, k0, out, fold)
+                                        t_end, w0, w1, k0, out, acc, fold)
             if kb >= 0:
                 k_out = kb
                 cnt += n_pts
@@ -559,7 +563,7 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         # coefficients are that map of the dense-output coefficients (equal to the
         # right-hand side at the interpolated state up to rounding). Folded per step
         # by _emit_affine instead of a right-hand-side evaluation per grid point.
-        if out is None and aff and k_out < n_out and (k_out * dt_out < t1 or last):
+        if acc is not None and aff and k_out < n_out and (k_out * dt_out < t1 or last):
             _project(qm, 0, y, 1.0, c0, c1, x0, car, grav)
             _project(qm, 1, r2, 0.0, c0, c1, x0, car, grav)
             _project(qm, 2, r3, 0.0, c0, c1, x0, car, grav)
@@ -590,6 +594,9 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
             f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, lp, seg, rp, work)
             if out is not None:
                 write_row(out, k_out - k0, tg, xr, yt, work[1], work[3], f, tyre)
+                k_out += 1
+                continue
+            if acc is None:  # (never true here: lets Numba drop the folding from the storing mode)
                 k_out += 1
                 continue
             q0 = work[1]
@@ -630,9 +637,10 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
         elif adaptive:
             h = max(h, hs * fac)  # a clipped step: keep the larger proposal
     info[INFO_T] = t
-    for q in range(N_METRIC):
-        _write_acc(acc, q, fold[0, q], fold[1, q], fold[2, q])
-    acc[0, 3] = cnt
+    if acc is not None:
+        for q in range(N_METRIC):
+            _write_acc(acc, q, fold[0, q], fold[1, q], fold[2, q])
+        acc[0, 3] = cnt
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -649,9 +657,11 @@ def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_ou
     variants on a pool of threads.
     """
     for i in range(start, stop):
-        if out is None:
+        # each call under a test of the argument that is None in the other mode
+        # (Numba drops a branch only on such a test)
+        if acc is not None:
             integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
                       n_out[i], rtol, atol, hmax, hfixed, exact, w0[i], w1[i], k0[i], None, acc[i], info[i])
-        else:
+        if out is not None:
             integrate(car[i], grav[i], kind[i], lp[i], rp[i], tb[i], y_init[i, : ny[i]], t_end[i], dt_out[i],
-                      n_out[i], rtol, atol, hmax, hfixed, exact, w0[i], w1[i], k0[i], out[i], acc[i], info[i])
+                      n_out[i], rtol, atol, hmax, hfixed, exact, w0[i], w1[i], k0[i], out[i], None, info[i])

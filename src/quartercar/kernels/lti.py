@@ -260,20 +260,21 @@ def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
 
 @njit(cache=True, error_model="numpy")
 def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0, out,
-            fold):
+            acc, fold):
     """Advance the state ``y`` (4,) exactly from ``t`` to ``t_b`` and emit the grid points.
 
     The road is ``x0`` plus the ``nph`` phasors ``ph`` of
-    :func:`.roads.road_phasors` (``nph = 0``: flat). Either writes the grid
-    points ``k >= k0`` into ``out`` (as the integrator's storing mode), or, with
-    ``out = None``, folds those in the window ``[w0, w1]`` into ``fold`` (max,
-    min, sum of squares per METRIC_NAMES quantity). Returns ``(next grid index,
+    :func:`.roads.road_phasors` (``nph = 0``: flat). As the integrator's modes:
+    ``out`` an array and ``acc = None`` writes the grid points ``k >= k0`` into
+    ``out``; ``out = None`` and ``acc`` an array folds those in the window
+    ``[w0, w1]`` into ``fold`` (max, min, sum of squares per METRIC_NAMES
+    quantity; ``acc`` itself is only the mode flag). Returns ``(next grid index,
     number of points folded)``; ``y`` becomes the state at ``t_b``. Returns
     ``(-1, 0)`` and leaves ``y`` alone if a phasor meets an undamped resonance.
     """
     if nph > 0:
         return _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end,
-                               w0, w1, k0, out, fold)
+                               w0, w1, k0, out, acc, fold)
     nq = fold.shape[1]
     a = np.empty((4, 4))
     system_matrix(car, c1, a)
@@ -302,7 +303,7 @@ def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, las
                     write_row(out, k - k0, k * dt_out, x0, yj, q[0], q[3], f, tyre)
                 _mv(phi, ej, w4)
                 _copy(w4, ej)
-        else:
+        if acc is not None:
             ka = _first_at_or_after(k_out, kb, dt_out, w0)
             kz = _first_after(ka, kb, dt_out, w1)
             n = kz - ka
@@ -494,7 +495,7 @@ def _phasor_part(nph, ph, yps, tq, yp):
 
 @njit(cache=True, error_model="numpy")
 def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0,
-                    out, fold):
+                    out, acc, fold):
     """:func:`advance` on a road of sinusoids: ``y = y_eq + Re sum_m alpha_m Y_m e^{i w_m t}
     + exp(A (t' - t)) e_h`` with the homogeneous part ``e_h`` fixed by ``y(t)``;
     every grid point is evaluated (the stretches are short: a bump, a sine road)."""
@@ -550,7 +551,7 @@ def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_
                 if k >= k0:
                     f, tyre = _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
                     write_row(out, k - k0, tg, xr, yj, q[0], q[3], f, tyre)
-            elif w0 <= tg <= w1:
+            if acc is not None and w0 <= tg <= w1:
                 _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
                 for r in range(nq):
                     v = q[r]
