@@ -19,8 +19,11 @@ For each damper law of the paper, one 10 s paper-bump run with output on a
   rtol=1e-12, atol=1e-14)`` integrated interval by interval between the
   road's breakpoints (so the reference never steps over a bump edge).
 
-Prints per law the median wall time of each (``--repeat`` runs), the ratio,
-and the max error of body acceleration and of the four peaks. Run:
+Baseline and quartercar runs are interleaved in ``--repeat`` rounds (one
+baseline run, then 20 runs of each setting) and the ratio is the median of the
+per-round ratios, so a drift of the machine's speed cancels. Prints per law
+the median wall times, that ratio, and the max error of body acceleration and
+of the peaks. Run:
 ``python benchmarks/bench_kernel.py``.
 """
 
@@ -103,29 +106,38 @@ def main() -> None:
           f"{'err acc ivp':>11s} {'err acc qc':>11s} {'err peaks ivp':>13s} {'err peaks qc':>12s}")
     for name, law in laws.items():
         y_ref, a_ref = reference(car, law, road, t)
-        tb = []
-        for _ in range(max(3, args.repeat // 2)):
+        opts_list = (("default", None), ("matched", MATCHED), ("steps only", STEPS_ONLY))
+        for _, opts in opts_list:
+            qc.simulate(car, law, road, solver=opts)  # warm
+        # Interleaved rounds: one baseline run, then 20 runs of each quartercar setting;
+        # the ratio is taken per round (so a drift of the machine's speed during the
+        # benchmark cancels) and its median over rounds is reported.
+        tb, tq, ratios = [], {lab: [] for lab, _ in opts_list}, {lab: [] for lab, _ in opts_list}
+        for _ in range(args.repeat):
             t0 = time.perf_counter()
             y_b, a_b = baseline(car, law, road, t, method="RK45", rtol=1e-6, max_step=MAX_STEP)
             tb.append(time.perf_counter() - t0)
+            for label, opts in opts_list:
+                ts = []
+                for _ in range(20):
+                    t0 = time.perf_counter()
+                    qc.simulate(car, law, road, solver=opts)
+                    ts.append(time.perf_counter() - t0)
+                tq[label].append(np.median(ts))
+                ratios[label].append(tb[-1] / tq[label][-1])
         mb = np.median(tb)
         scale = np.abs(a_ref).max()
         e_b = np.abs(a_b - a_ref).max() / scale
         p_ref = peaks(y_ref, a_ref)
         ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
-        for label, opts in (("default", None), ("matched", MATCHED), ("steps only", STEPS_ONLY)):
-            qc.simulate(car, law, road, solver=opts)  # warm
-            tq = []
-            for _ in range(args.repeat * 20):
-                t0 = time.perf_counter()
-                r = qc.simulate(car, law, road, solver=opts)
-                tq.append(time.perf_counter() - t0)
+        for label, opts in opts_list:
+            r = qc.simulate(car, law, road, solver=opts)
             y_q = np.vstack([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
             e_q = np.abs(r.body_acc - a_ref).max() / scale
             ep_q = np.abs(peaks(y_q, r.body_acc) / p_ref - 1).max()
-            mq = np.median(tq)
-            print(f"{name:22s} {label:>10s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {mb / mq:7.0f} {e_b:11.2e} {e_q:11.2e} "
-                  f"{ep_b:13.2e} {ep_q:12.2e}", flush=True)
+            mq = np.median(tq[label])
+            print(f"{name:22s} {label:>10s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {np.median(ratios[label]):7.0f} "
+                  f"{e_b:11.2e} {e_q:11.2e} {ep_b:13.2e} {ep_q:12.2e}", flush=True)
 
 
 if __name__ == "__main__":
