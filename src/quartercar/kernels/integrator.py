@@ -287,8 +287,9 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
 # freshly compiled batch kernel and the same kernel loaded from the on-disk cache
 # differed in the last bit of 35 of the 288 numbers of a 12-variant sweep, so a
 # Dask worker and a local run could disagree. With IEEE arithmetic every result
-# is independent of the compilation path (the same sweep: 0 of 288). Cost: a few
-# per cent of run time.
+# is independent of the compilation path (the same sweep: 0 of 288). Cost,
+# measured: about 14 % on the 100,000-variant linear sweep, 4-10 % on batches
+# of the piecewise and polynomial laws.
 @njit(cache=True, error_model="numpy")
 def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
               exact, w0, w1, k0, out, acc, info):
@@ -650,8 +651,9 @@ def integrate_batch(car, grav, kind, lp, rp, tb, y_init, ny, t_end, dt_out, n_ou
 
     Every argument of :func:`integrate` except the tolerances gets a leading
     axis of length ``N``; ``ny[i]`` is the state size of variant ``i`` (rows
-    of ``y_init`` are padded); ``out`` is (N, N_OUT, m) or None (metrics only);
-    ``acc`` is (N, N_METRIC, 4) and ``info`` (N, N_INFO).
+    of ``y_init`` are padded); ``info`` is (N, N_INFO). The mode is that of
+    :func:`integrate`: either ``out`` (N, N_OUT, m) and ``acc = None``
+    (storing), or ``out = None`` and ``acc`` (N, N_METRIC, 4) (metrics only).
 
     It releases the GIL: :func:`quartercar.batch.run_packed` runs blocks of
     variants on a pool of threads.
