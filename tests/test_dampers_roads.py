@@ -7,6 +7,7 @@ import pytest
 from scipy.interpolate import PchipInterpolator
 
 import quartercar as qc
+from quartercar.errors import InputError
 
 V = np.linspace(-2.0, 2.0, 4001)
 
@@ -122,3 +123,9 @@ def test_storing_batch_has_the_same_metrics():
         for col in a.metrics.columns:
             assert a.metrics[col].iloc[i] == pytest.approx(m[col], rel=1e-9, abs=1e-12), (i, col)
         assert np.array_equal(a.result(i).wheel_acc, qc.simulate(car, law, road, 4.0).wheel_acc[1000:])
+    # histories only: the same histories and step counts, NaN metrics
+    h = qc.batch.simulate_batch(car, laws, road, 4.0, store=True, store_from=1.0, metrics=False)
+    assert h.histories.tobytes() == a.histories.tobytes() and h.info.tobytes() == a.info.tobytes()
+    assert np.isnan(h.metrics.to_numpy()).all()
+    with pytest.raises(InputError, match="'metrics' can be False only with store=True"):
+        qc.batch.simulate_batch(car, laws, road, 4.0, metrics=False)

@@ -188,7 +188,7 @@ _BLOCK = 64  # variants per block: about 5 ms of work, against ~20 us to dispatc
 
 
 def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, solver: SolverOptions | None = None,
-               store: bool = False, store_from=0.0, on_error: str = "raise"):
+               store: bool = False, store_from=0.0, on_error: str = "raise", metrics: bool = True):
     """Run a :class:`PackedBatch` through the kernel.
 
     Returns ``(acc, info, out, t_end, dt_out, k0)`` as arrays; see
@@ -196,6 +196,8 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     """
     if on_error not in ("raise", "nan"):
         raise InputError(f"The parameter 'on_error' must be 'raise' or 'nan' (got {on_error!r}).")
+    if not (metrics or store):
+        raise InputError("The parameter 'metrics' can be False only with store=True (nothing would be computed).")
     solver = solver or SolverOptions()
     n = len(packed)
     t_end = _per_variant("t_end", t_end, n)
@@ -220,9 +222,12 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     args = (packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
             t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
             bool(solver.exact_linear), w0, w1, k0)
-    _run_blocks(args + (None, acc, info), n)  # the metrics
-    if store:  # and the histories: a second run in the storing mode (the same steps)
-        _run_blocks(args + (out, None, np.zeros((n, _ki.N_INFO))), n)
+    if metrics:
+        _run_blocks(args + (None, acc, info), n)
+    else:
+        acc[:] = np.nan
+    if store:  # the histories: a run in the storing mode (the same steps as the metrics run)
+        _run_blocks(args + (out, None, np.zeros((n, _ki.N_INFO)) if metrics else info), n)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
         try:
@@ -264,6 +269,7 @@ def simulate_batch(
     progress: bool = False,
     chunk_size: int = 4096,
     on_error: str = "raise",
+    metrics: bool = True,
 ) -> BatchResult:
     """Simulate N variants with the compiled kernel, in parallel over cores.
 
@@ -279,6 +285,11 @@ def simulate_batch(
         As in :func:`~quartercar.simulate.simulate`.
     store : bool
         Keep time histories (from ``store_from`` s on) in ``histories``.
+    metrics : bool
+        Compute the metrics (default). The storing kernel folds none, so with
+        ``store=True`` they take a second, metrics-only run of every variant
+        (the same steps); ``metrics=False`` skips it and leaves the metric
+        columns NaN (only with ``store=True``).
     progress : bool
         Show a progress bar over chunks of ``chunk_size`` variants.
     on_error : {"raise", "nan"}
@@ -308,7 +319,7 @@ def simulate_batch(
     for a, b in it:
         parts.append(run_packed(packed.take(slice(a, b)), t_end_a[a:b], dt_out=dt_a[a:b],
                                 window=None if win is None else win[a:b], solver=solver, store=store,
-                                store_from=sf[a:b], on_error=on_error))
+                                store_from=sf[a:b], on_error=on_error, metrics=metrics))
     acc = np.concatenate([p[0] for p in parts])
     info = np.concatenate([p[1] for p in parts])
     hist = None

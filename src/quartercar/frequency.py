@@ -692,7 +692,8 @@ def stepped_sine(
         raise InputError(f"The parameter 'on_error' must be 'raise' or 'nan' (got {on_error!r}).")
     res = simulate_batch(car, damper, road_list, t_end, dt_out=dt_out, solver=solver, store=True,
                          store_from=n_settle * period, progress=progress,
-                         chunk_size=max(1, math.ceil(f.size / 20)) if progress else 4096, on_error="nan")
+                         chunk_size=max(1, math.ceil(f.size / 20)) if progress else 4096, on_error="nan",
+                         metrics=False)  # the amplitudes come from the histories
     from .simulate import RESULT_NAMES
 
     failed = res.info[:, _ki.INFO_STATUS] != _ki.STATUS_OK
