@@ -288,7 +288,7 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
 # differed in the last bit of 35 of the 288 numbers of a 12-variant sweep, so a
 # Dask worker and a local run could disagree. With IEEE arithmetic every result
 # is independent of the compilation path (the same sweep: 0 of 288). Cost,
-# measured: about 14 % on the 100,000-variant linear sweep, 4-10 % on batches
+# measured: about 14 % on the 100,000-variant linear sweep, 4-15 % on batches
 # of the piecewise and polynomial laws.
 @njit(cache=True, error_model="numpy")
 def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol, atol, hmax, hfixed,
