@@ -259,6 +259,28 @@ def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
 
 
 @njit(cache=True, error_model="numpy")
+def _affine_system(car, grav, c0, c1, x0):
+    """``(A, y_eq)``: the system matrix and the static equilibrium of the affine
+    system (force ``c0 + c1 v``, road at ``x0``), as :func:`advance` and
+    :func:`_advance_forced` start from."""
+    a = np.empty((4, 4))
+    system_matrix(car, c1, a)
+    y_eq = np.empty(4)
+    equilibrium(car, grav, c0, x0, y_eq)
+    return a, y_eq
+
+
+@njit(cache=True, error_model="numpy")
+def _grid_start(a, e, t, k_out, dt_out, phi, ej):
+    """``ej = exp(A (t_k - t)) e``, the homogeneous deviation ``e`` at time ``t``
+    carried to the first grid point ``t_k = k_out dt_out``, and
+    ``phi = exp(A dt_out)``, the map from one grid point to the next."""
+    expm4(a, max(k_out * dt_out - t, 0.0), phi)
+    _mv(phi, e, ej)
+    expm4(a, dt_out, phi)
+
+
+@njit(cache=True, error_model="numpy")
 def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end, w0, w1, k0, out,
             acc, fold):
     """Advance the state ``y`` (4,) exactly from ``t`` to ``t_b`` and emit the grid points.
@@ -276,10 +298,7 @@ def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, las
         return _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, last, t_end,
                                w0, w1, k0, out, acc, fold)
     nq = fold.shape[1]
-    a = np.empty((4, 4))
-    system_matrix(car, c1, a)
-    y_eq = np.empty(4)
-    equilibrium(car, grav, c0, x0, y_eq)
+    a, y_eq = _affine_system(car, grav, c0, c1, x0)
     e = np.empty(4)
     for i in range(4):
         e[i] = y[i] - y_eq[i]
@@ -291,9 +310,7 @@ def advance(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_out, las
     q = np.empty(nq)
     n_pts = 0.0
     if kb > k_out:
-        expm4(a, max(k_out * dt_out - t, 0.0), phi)
-        _mv(phi, e, ej)  # deviation at the first grid point
-        expm4(a, dt_out, phi)
+        _grid_start(a, e, t, k_out, dt_out, phi, ej)
         if out is not None:
             for k in range(k_out, kb):
                 if k >= k0:
@@ -500,10 +517,7 @@ def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_
     + exp(A (t' - t)) e_h`` with the homogeneous part ``e_h`` fixed by ``y(t)``;
     every grid point is evaluated (the stretches are short: a bump, a sine road)."""
     nq = fold.shape[1]
-    a = np.empty((4, 4))
-    system_matrix(car, c1, a)
-    y_eq = np.empty(4)
-    equilibrium(car, grav, c0, x0, y_eq)
+    a, y_eq = _affine_system(car, grav, c0, c1, x0)
     yps = np.empty((nph, 4), dtype=np.complex128)
     yp = np.empty(4, dtype=np.complex128)
     for m in range(nph):
@@ -525,9 +539,7 @@ def _advance_forced(car, grav, c0, c1, x0, nph, ph, y, t, t_b, k_out, n_out, dt_
     n_pts = 0.0
     if kb > k_out:
         tg0 = k_out * dt_out
-        expm4(a, max(tg0 - t, 0.0), phi)
-        _mv(phi, eh, ej)
-        expm4(a, dt_out, phi)
+        _grid_start(a, eh, t, k_out, dt_out, phi, ej)
         # phasors at the first grid point and their rotation per grid step
         z = np.empty(nph, dtype=np.complex128)
         rot = np.empty(nph, dtype=np.complex128)
