@@ -129,3 +129,20 @@ def test_storing_batch_has_the_same_metrics():
     assert np.isnan(h.metrics.to_numpy()).all()
     with pytest.raises(InputError, match="'metrics' can be False only with store=True"):
         qc.batch.simulate_batch(car, laws, road, 4.0, metrics=False)
+
+
+def test_batch_mixing_memoryless_and_hysteretic_laws():
+    """A batch of memoryless laws and laws with a state gives every row its single
+    run (the memoryless rows once came out non-finite: the batch was packed in the
+    layout that compiles only the hysteretic laws)."""
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    laws = [qc.dampers.Maxwell.paper(2e5), qc.dampers.Linear(1500.0), qc.dampers.BoucWen([0.0, 1200.0], 50.0, 0.5, 0.5),
+            qc.dampers.Polynomial.paper(), qc.dampers.Piecewise.paper(643.0)]
+    b = qc.batch.simulate_batch(car, laws, road, 2.0, store=True, store_from=0.4)
+    assert np.all(b.info[:, 0] == 0) and np.all(np.isfinite(b.metrics.to_numpy()))
+    for i, law in enumerate(laws):
+        ref = qc.simulate(car, law, road, 2.0)
+        m = ref.metrics()
+        for col in b.metrics.columns:
+            assert b.metrics[col].iloc[i] == pytest.approx(m[col], rel=1e-9, abs=1e-12), (i, col)
+        assert np.array_equal(b.result(i).damper_force, ref.damper_force[400:]), i

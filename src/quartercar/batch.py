@@ -184,6 +184,26 @@ def _run_blocks(args: tuple, n: int) -> None:
             f.result()
 
 
+def _layout_groups(packed: PackedBatch) -> list[tuple[np.ndarray | None, np.ndarray]]:
+    """``(rows, law parameters)`` per kernel parameter layout (``rows=None``: all).
+
+    A batch that mixes memoryless laws (kind 0, 1-D layout per variant) with
+    laws that have a state or a table (2-D layout) is packed in the 2-D layout,
+    which compiles only the latter's code (:mod:`quartercar.kernels.laws`): its
+    memoryless rows run apart, in their own layout.
+    """
+    lp = packed.lp
+    if lp.ndim == 2:
+        return [(None, lp)]
+    memoryless = packed.kind == _laws.KIND_SEGMENTS
+    if not memoryless.any():
+        return [(None, lp)]
+    groups = [(np.nonzero(memoryless)[0], np.ascontiguousarray(lp[memoryless, 0, :]))]
+    if not memoryless.all():
+        groups.append((np.nonzero(~memoryless)[0], np.ascontiguousarray(lp[~memoryless])))
+    return groups
+
+
 _BLOCK = 64  # variants per block: about 5 ms of work, against ~20 us to dispatch it
 
 
@@ -219,15 +239,27 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     out = np.full((n, _ki.N_OUT, m), np.nan) if store else None
     acc = np.empty((n, _ki.N_METRIC, 4))
     info = np.zeros((n, _ki.N_INFO))
-    args = (packed.car, packed.grav, packed.kind, packed.lp, packed.rp, packed.tb, packed.y0, packed.ny,
-            t_end, dt_out, n_out, solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0,
-            bool(solver.exact_linear), w0, w1, k0)
-    if metrics:
-        _run_blocks(args + (None, acc, info), n)
-    else:
-        acc[:] = np.nan
-    if store:  # the histories: a run in the storing mode (the same steps as the metrics run)
-        _run_blocks(args + (out, None, np.zeros((n, _ki.N_INFO)) if metrics else info), n)
+    per_variant = (packed.car, packed.grav, packed.kind, None, packed.rp, packed.tb, packed.y0, packed.ny,
+                   t_end, dt_out, n_out)
+    tol = (solver.rtol, solver.atol, solver.max_step, solver.fixed_step or 0.0, bool(solver.exact_linear))
+    for idx, lp in _layout_groups(packed):
+        def rows(a):
+            return a if idx is None else np.ascontiguousarray(a[idx])
+
+        args = tuple(lp if a is None else rows(a) for a in per_variant) + tol + (rows(w0), rows(w1), rows(k0))
+        g_acc, g_info = (acc, info) if idx is None else (np.empty((idx.size,) + acc.shape[1:]), rows(info))
+        g_out = out if idx is None or not store else rows(out)
+        ng = n if idx is None else idx.size
+        if metrics:
+            _run_blocks(args + (None, g_acc, g_info), ng)
+        else:
+            g_acc[:] = np.nan
+        if store:  # the histories: a run in the storing mode (the same steps as the metrics run)
+            _run_blocks(args + (g_out, None, np.zeros_like(g_info) if metrics else g_info), ng)
+        if idx is not None:
+            acc[idx], info[idx] = g_acc, g_info
+            if store:
+                out[idx] = g_out
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
         try:
