@@ -1,0 +1,66 @@
+"""Compile the Numba kernels ahead of time, into their on-disk cache.
+
+``pip install`` runs this once, while it builds the package (``setup.py``), so
+the compiled code ships inside the installed package and a user's first
+:func:`~quartercar.simulate` loads it in about half a second instead of
+compiling it (about 36 s). Run it yourself after an editable install, or on a
+machine with another CPU type (Numba keys its cache on the CPU and its features
+and then compiles afresh)::
+
+    python -m quartercar.precompile
+
+Each call below reaches one compiled entry point with the argument types the
+public API gives it; ``tests/test_precompile.py`` checks that the paper study,
+sweeps, frequency responses and the damper rig then compile nothing.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+
+def precompile() -> dict[str, int]:
+    """Compile (or load) every kernel entry point the public API uses.
+
+    Returns
+    -------
+    dict
+        Number of compiled signatures per entry point.
+    """
+    from . import QuarterCar, dampers, dyno, roads, simulate, simulate_batch
+    from .kernels import dyno as kdyno
+    from .kernels import integrator as ki
+    from .kernels import roads as kroads
+
+    car = QuarterCar.paper()
+    road = roads.paper_bump()
+    law = dampers.Linear(1000.0)
+    hyst = dampers.Maxwell([0.0, 1000.0], 1e5)  # laws with a state or a table: 2-D parameter layout
+    # simulate(): the storing single-run kernel, for both parameter layouts
+    simulate(car, law, road, t_end=0.5)
+    simulate(car, hyst, road, t_end=0.5)
+    # simulate_batch / sweeps: the metrics-only and the storing batch kernels, both layouts
+    for laws in ([law, dampers.Polynomial([0.0, 1000.0])], hyst):
+        simulate_batch(car, laws, road, t_end=0.5)
+        simulate_batch(car, laws, road, t_end=0.5, store=True)
+    # Road.displacement / velocity
+    road.displacement(np.linspace(0.0, 1.0, 5))
+    # the virtual damper rig and the identification of hysteretic laws
+    dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
+    dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
+    return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
+                                                    kdyno.drive)}
+
+
+def main() -> int:
+    t0 = time.perf_counter()
+    n = precompile()
+    print(f"quartercar: kernels compiled in {time.perf_counter() - t0:.1f} s ({n})", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
