@@ -16,14 +16,28 @@ sweeps, frequency responses and the damper rig then compile nothing.
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 import time
 
 import numpy as np
 
+# The entry points split in two parts of about equal compile time (90 s and 80 s
+# on a 2-core machine), run by two processes at once; a last pass in one process
+# then loads both and compiles the storing batch kernels on top of them.
+PARTS = ("single", "batch-metrics")
 
-def precompile() -> dict[str, int]:
+
+def precompile(part: str = "all") -> dict[str, int]:
     """Compile (or load) every kernel entry point the public API uses.
+
+    Parameters
+    ----------
+    part : {"all", "single", "batch-metrics"}
+        ``"single"``: :func:`~quartercar.simulate`, roads and the damper rig;
+        ``"batch-metrics"``: the metrics-only batch kernels; ``"all"``: both and
+        the storing batch kernels.
 
     Returns
     -------
@@ -35,28 +49,49 @@ def precompile() -> dict[str, int]:
     from .kernels import integrator as ki
     from .kernels import roads as kroads
 
+    if part not in PARTS + ("all",):
+        raise ValueError(f"The parameter 'part' must be one of all, {', '.join(PARTS)} (got {part!r}).")
     car = QuarterCar.paper()
     road = roads.paper_bump()
     law = dampers.Linear(1000.0)
     hyst = dampers.Maxwell([0.0, 1000.0], 1e5)  # laws with a state or a table: 2-D parameter layout
-    # simulate(): the storing single-run kernel, for both parameter layouts
-    simulate(car, law, road, t_end=0.5)
-    simulate(car, hyst, road, t_end=0.5)
+    if part in ("all", "single"):
+        # simulate(): the storing single-run kernel, for both parameter layouts
+        simulate(car, law, road, t_end=0.5)
+        simulate(car, hyst, road, t_end=0.5)
+        # Road.displacement / velocity
+        road.displacement(np.linspace(0.0, 1.0, 5))
+        # the virtual damper rig and the identification of hysteretic laws
+        dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
+        dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
     # simulate_batch / sweeps: the metrics-only and the storing batch kernels, both layouts
     for laws in ([law, dampers.Polynomial([0.0, 1000.0])], hyst):
-        simulate_batch(car, laws, road, t_end=0.5)
-        simulate_batch(car, laws, road, t_end=0.5, store=True)
-    # Road.displacement / velocity
-    road.displacement(np.linspace(0.0, 1.0, 5))
-    # the virtual damper rig and the identification of hysteretic laws
-    dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
-    dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
+        if part in ("all", "batch-metrics"):
+            simulate_batch(car, laws, road, t_end=0.5)
+        if part == "all":
+            simulate_batch(car, laws, road, t_end=0.5, store=True)
     return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
                                                     kdyno.drive)}
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    """``python -m quartercar.precompile [--jobs N]`` (default: 2 processes if
+    there are 2 cores or more)."""
+    argv = sys.argv[1:] if argv is None else argv
+    jobs = min(2, os.cpu_count() or 1)
+    if argv[:1] == ["--jobs"] and len(argv) == 2 and argv[1].isdigit():
+        jobs = int(argv[1])
+    elif argv[:1] == ["--part"] and len(argv) == 2:
+        precompile(argv[1])
+        return 0
+    elif argv:
+        print("usage: python -m quartercar.precompile [--jobs N]", file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
+    if jobs > 1:
+        procs = [subprocess.Popen([sys.executable, "-m", "quartercar.precompile", "--part", p]) for p in PARTS]
+        for proc in procs:
+            proc.wait()  # a failed part is compiled by the last pass (or raises there)
     n = precompile()
     print(f"quartercar: kernels compiled in {time.perf_counter() - t0:.1f} s ({n})", file=sys.stderr)
     return 0
