@@ -10,6 +10,10 @@ For each damper law of the paper, one 10 s paper-bump run with output on a
   (rtol 1e-7, atol 1e-10) and with ``MATCHED`` tolerances (rtol 3e-6,
   atol 3e-9), still more accurate than the baseline on every law and
   measure (the printed errors show it);
+* "equal accuracy": the loosest tolerances of the ``LADDER`` (rtol, with atol
+  = 1e-3 rtol) at which quartercar is still at least as accurate as the
+  baseline on both printed measures (body acceleration and peaks), found per
+  law before the timing: the comparison the speed target names;
 * the same at ``MATCHED`` tolerances with ``exact_linear=False`` ("steps only"):
   Runge-Kutta everywhere. With the default ``exact_linear=True`` the linear law
   takes no step at all on this road (the bumps and flat stretches are crossed
@@ -42,6 +46,7 @@ from quartercar.studies.paper_defaults import paper_c_c2
 MAX_STEP = 0.01
 MATCHED = qc.SolverOptions(rtol=3e-6, atol=3e-9)
 STEPS_ONLY = qc.SolverOptions(rtol=3e-6, atol=3e-9, exact_linear=False)
+LADDER = (3e-6, 1e-5, 3e-5, 1e-4, 3e-4)
 
 
 def python_rhs(car, damper, road):
@@ -87,6 +92,24 @@ def peaks(y, acc):
     return np.array([acc.max(), y[0].max(), (y[0] - y[2]).max()])
 
 
+def errors(r, a_ref, p_ref, scale):
+    """Max error of body acceleration (relative to its largest magnitude) and of the peaks."""
+    y = np.vstack([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
+    return np.abs(r.body_acc - a_ref).max() / scale, np.abs(peaks(y, r.body_acc) / p_ref - 1).max()
+
+
+def equal_accuracy(car, law, road, a_ref, p_ref, scale, e_b, ep_b):
+    """The loosest LADDER tolerances at least as accurate as the baseline on both measures."""
+    best = MATCHED
+    for rtol in LADDER:
+        opts = qc.SolverOptions(rtol=rtol, atol=1e-3 * rtol)
+        e_q, ep_q = errors(qc.simulate(car, law, road, solver=opts), a_ref, p_ref, scale)
+        if e_q > e_b or ep_q > ep_b:
+            break
+        best = opts
+    return best
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
@@ -106,7 +129,14 @@ def main() -> None:
           f"{'err acc ivp':>11s} {'err acc qc':>11s} {'err peaks ivp':>13s} {'err peaks qc':>12s}")
     for name, law in laws.items():
         y_ref, a_ref = reference(car, law, road, t)
-        opts_list = (("default", None), ("matched", MATCHED), ("steps only", STEPS_ONLY))
+        scale = np.abs(a_ref).max()
+        p_ref = peaks(y_ref, a_ref)
+        y_b, a_b = baseline(car, law, road, t, method="RK45", rtol=1e-6, max_step=MAX_STEP)
+        e_b = np.abs(a_b - a_ref).max() / scale
+        ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
+        equal = equal_accuracy(car, law, road, a_ref, p_ref, scale, e_b, ep_b)
+        opts_list = (("default", None), ("matched", MATCHED), (f"equal {equal.rtol:.0e}", equal),
+                     ("steps only", STEPS_ONLY))
         for _, opts in opts_list:
             qc.simulate(car, law, road, solver=opts)  # warm
         # Interleaved rounds: one baseline run, then 20 runs of each quartercar setting;
@@ -115,7 +145,7 @@ def main() -> None:
         tb, tq, ratios = [], {lab: [] for lab, _ in opts_list}, {lab: [] for lab, _ in opts_list}
         for _ in range(args.repeat):
             t0 = time.perf_counter()
-            y_b, a_b = baseline(car, law, road, t, method="RK45", rtol=1e-6, max_step=MAX_STEP)
+            baseline(car, law, road, t, method="RK45", rtol=1e-6, max_step=MAX_STEP)
             tb.append(time.perf_counter() - t0)
             for label, opts in opts_list:
                 ts = []
@@ -126,19 +156,11 @@ def main() -> None:
                 tq[label].append(np.median(ts))
                 ratios[label].append(tb[-1] / tq[label][-1])
         mb = np.median(tb)
-        scale = np.abs(a_ref).max()
-        e_b = np.abs(a_b - a_ref).max() / scale
-        p_ref = peaks(y_ref, a_ref)
-        ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
         for label, opts in opts_list:
-            r = qc.simulate(car, law, road, solver=opts)
-            y_q = np.vstack([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
-            e_q = np.abs(r.body_acc - a_ref).max() / scale
-            ep_q = np.abs(peaks(y_q, r.body_acc) / p_ref - 1).max()
+            e_q, ep_q = errors(qc.simulate(car, law, road, solver=opts), a_ref, p_ref, scale)
             mq = np.median(tq[label])
             print(f"{name:22s} {label:>10s} {mb * 1e3:12.2f} {mq * 1e3:13.3f} {np.median(ratios[label]):7.0f} "
                   f"{e_b:11.2e} {e_q:11.2e} {ep_b:13.2e} {ep_q:12.2e}", flush=True)
-
 
 if __name__ == "__main__":
     main()
