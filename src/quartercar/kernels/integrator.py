@@ -117,9 +117,13 @@ def rhs(t, ts, y, car, grav, kind, lp, seg, rp, dy):
     dy[0] = y[1]
     dy[1] = (-ks * d - f) * ims - grav
     dy[2] = y[3]
-    dy[3] = (ks * d + tyre + f) * imu - grav
     if dy.size > 4:
         dy[4] = zd
+    # the last use of dy outside any branch: with it inside the branch above, the
+    # release of the reference the inlined call takes to dy (and to the stage row
+    # k[st] it is given) was split over the branch and not pruned, and every stage
+    # and grid point paid an atomic increment and decrement (see laws.py)
+    dy[3] = (ks * d + tyre + f) * imu - grav
     return f, tyre, xr
 
 
@@ -279,7 +283,10 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
                         mn = min(mn, v)
                 fold[0, q] = mx
                 fold[1, q] = mn
-    return k_out, s0
+    # a use of qm and fold outside the branches (exactly s0): their last uses above
+    # lie in branches, which left the references the inlined call takes unpaired,
+    # an atomic increment and decrement per step (see rhs)
+    return k_out, s0 + 0.0 * (qm.shape[0] + fold.shape[0])
 
 
 # No fastmath, on purpose (here and in every kernel module). With contraction or
