@@ -283,10 +283,7 @@ def _emit_affine(qm, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0,
                         mn = min(mn, v)
                 fold[0, q] = mx
                 fold[1, q] = mn
-    # a use of qm and fold outside the branches (exactly s0): their last uses above
-    # lie in branches, which left the references the inlined call takes unpaired,
-    # an atomic increment and decrement per step (see rhs)
-    return k_out, s0 + 0.0 * (qm.shape[0] + fold.shape[0])
+    return k_out, s0
 
 
 # No fastmath, on purpose (here and in every kernel module). With contraction or
