@@ -85,6 +85,13 @@ def test_installed_package_ships_the_compiled_kernels():
     if files is None:
         pytest.skip("quartercar is imported from a source tree, not from an installed wheel")
     names = {Path(str(f)).name for f in files if "kernels/__pycache__" in str(f).replace("\\", "/")}
-    for entry in ("integrator.integrate-", "integrator.integrate_batch-", "roads.road_eval_many-", "dyno.drive-"):
-        assert any(n.startswith(entry) and n.endswith(".nbi") for n in names), f"the wheel has no cache of {entry}"
+    # compiled signatures (one data file each) that the build must have shipped: the
+    # single run in both parameter layouts and, as callees, both batch modes; the
+    # batch kernel in both modes and layouts; the road; the rig in both layouts
+    # (the first build shipped 3 and 1 of the first two: the batch part had failed)
+    for entry, n_sigs in (("integrator.integrate-", 4), ("integrator.integrate_batch-", 4),
+                          ("roads.road_eval_many-", 1), ("dyno.drive-", 2)):
+        data = [n for n in names if n.startswith(entry) and n.endswith(".nbc")]
+        assert len(data) >= n_sigs, f"the wheel has {len(data)} compiled signatures of {entry} (expected {n_sigs})"
+        assert any(n.startswith(entry) and n.endswith(".nbi") for n in names)
     assert "kernel-sources.sha256" in names

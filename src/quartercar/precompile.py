@@ -44,7 +44,7 @@ def precompile(part: str = "all") -> dict[str, int]:
     dict
         Number of compiled signatures per entry point.
     """
-    from . import QuarterCar, dampers, dyno, roads, simulate, simulate_batch
+    from . import QuarterCar, batch, dampers, dyno, roads, simulate
     from .kernels import dyno as kdyno
     from .kernels import integrator as ki
     from .kernels import roads as kroads
@@ -64,12 +64,15 @@ def precompile(part: str = "all") -> dict[str, int]:
         # the virtual damper rig and the identification of hysteretic laws
         dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
         dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
-    # simulate_batch / sweeps: the metrics-only and the storing batch kernels, both layouts
-    for laws in ([law, dampers.Polynomial([0.0, 1000.0])], hyst):
+    # simulate_batch / sweeps: the metrics-only and the storing batch kernels, both
+    # layouts (through run_packed, as simulate_batch does, which would also need pandas
+    # in the build environment for its frame of metrics)
+    for laws in ([law, dampers.Polynomial([0.0, 1000.0])], [hyst, hyst]):
+        packed = batch.pack(car, laws, road)
         if part in ("all", "batch-metrics"):
-            simulate_batch(car, laws, road, t_end=0.5)
+            batch.run_packed(packed, 0.5)
         if part == "all":
-            simulate_batch(car, laws, road, t_end=0.5, store=True)
+            batch.run_packed(packed, 0.5, store=True, metrics=False)
     return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
                                                     kdyno.drive)}
 
