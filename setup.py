@@ -27,7 +27,7 @@ class BuildPyPrecompiled(build_py):
         env = dict(os.environ)
         env.pop("NUMBA_CACHE_DIR", None)  # the cache must land next to the sources
         env["PYTHONPATH"] = os.pathsep.join(p for p in (os.path.abspath(self.build_lib), env.get("PYTHONPATH")) if p)
-        print("quartercar: compiling the kernels (about 2 minutes; QUARTERCAR_NO_PRECOMPILE=1 skips it)",
+        print("quartercar: compiling the kernels (about 2 minutes on 2 cores; QUARTERCAR_NO_PRECOMPILE=1 skips it)",
               file=sys.stderr, flush=True)
         done = subprocess.run([sys.executable, "-m", "quartercar.precompile"], env=env)
         if done.returncode != 0:
