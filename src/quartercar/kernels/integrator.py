@@ -519,9 +519,8 @@ def integrate(car_in, grav, kind, lp, rp, tb, y_init, t_end, dt_out, n_out, rtol
                     for _it in range(80):
                         theta = b_ - fb * (b_ - a_) / (fb - fa)
                         _dense(theta, y, r2, r3, r4, r5, yt)
-                        if seg >= 0:  # inline, as at the step end: a call costs the atomic
-                            # reference counts of its five array arguments
-                            lo, hi = law_edges(kind, lp, seg)
+                        if seg >= 0:  # inline with the edges lo, hi of the test above (a call
+                            # costs the atomic reference counts of its five array arguments)
                             gl, gh = _edge_distances(law_switch_var(kind, lp, yt), lo, hi)
                         else:
                             gl, gh = _event_values(t + theta * hs, ts, yt, car, grav, kind, lp, seg, rp, work)
