@@ -26,3 +26,40 @@ def test_metrics_at_given_times(car, road):
     m = r.metrics((0.5, 0.75))
     assert m["peak_body_disp"] == r.body_disp[1:4].max()
     assert m["rms_susp_defl"] == M.rms(r.susp_defl[1:4])
+
+
+def _settling_loop(t, x, band):
+    """The definition walked backwards: the sample after the last one outside the band."""
+    dev = [abs(v - x[-1]) for v in x]
+    lim = band * max(dev)
+    for k in range(len(x) - 1, -1, -1):
+        if dev[k] > lim:
+            return float(t[min(k + 1, len(t) - 1)])
+    return float(t[0])
+
+
+@pytest.mark.parametrize("x", [
+    [0.0, 1.0, -0.5, 0.2, 0.01, 0.0],  # settles before the end
+    [1.0, 1.0, 1.0],  # never leaves the band
+    [0.0, 0.0, 0.0, 1.0],  # only the last sample moves: everything before it is outside
+    [3.0, -2.0, 1.0, 0.5, 0.7, -0.3],  # outside up to the second-last sample
+])
+@pytest.mark.parametrize("band", [0.02, 0.5, 0.99])
+def test_settling_time_equals_the_definition(x, band):
+    t = 0.1 * np.arange(len(x))
+    assert M.settling_time(t, np.array(x), band) == _settling_loop(t, x, band)
+
+
+@pytest.mark.parametrize("contact, stop", [
+    ([1, 1, 1, 1], [0, 0, 0, 0]),  # no event: the counts without a pass over the pairs
+    ([1, 0, 0, 1, 0, 1], [0, 1, 1, 0, 1, 1]),
+    ([0, 0, 1, 1], [1, 0, 0, 0]),  # starts airborne and on a stop: no event at the first point
+])
+def test_contact_events_equal_the_definition(contact, stop):
+    c = np.array(contact, dtype=bool)
+    s = np.array(stop, dtype=bool)
+    pairs = range(len(c) - 1)
+    assert M.contact_events(1e-3, c, s) == {
+        "airborne_time": sum(not v for v in c) * 1e-3,
+        "liftoff_count": sum(bool(c[i] and not c[i + 1]) for i in pairs),
+        "stop_contacts": sum(bool(not s[i] and s[i + 1]) for i in pairs)}

@@ -63,11 +63,10 @@ def settling_time(t: np.ndarray, x: np.ndarray, band: float = 0.02, reference: f
         raise InputError(f"The parameter 'band' must be between 0 and 1 (got {band!r}).")
     ref = x[-1] if reference is None else reference
     dev = np.abs(x - ref)
-    lim = band * dev.max()
-    outside = np.nonzero(dev > lim)[0]
-    if outside.size == 0:
+    outside = dev > band * dev.max()
+    k = outside.size - 1 - int(np.argmax(outside[::-1]))  # the last sample outside (argmax stops at the first)
+    if not outside[k]:
         return float(t[0])
-    k = outside[-1]
     return float(t[min(k + 1, t.size - 1)])
 
 
@@ -81,6 +80,8 @@ def contact_events(dt: float, contact: np.ndarray, stop_engaged: np.ndarray) -> 
     stop engaged) of consecutive output points, as the kernel folds them per step."""
     contact = np.asarray(contact, dtype=bool)
     stop = np.asarray(stop_engaged, dtype=bool)
-    return {"airborne_time": float(np.count_nonzero(~contact)) * dt,
-            "liftoff_count": int(np.count_nonzero(contact[:-1] & ~contact[1:])),
-            "stop_contacts": int(np.count_nonzero(~stop[:-1] & stop[1:]))}
+    airborne = contact.size - np.count_nonzero(contact)
+    # without an airborne point or an engaged stop there is no event to count (no pass over the pairs)
+    return {"airborne_time": float(airborne) * dt,
+            "liftoff_count": int(np.count_nonzero(contact[:-1] & ~contact[1:])) if airborne else 0,
+            "stop_contacts": int(np.count_nonzero(~stop[:-1] & stop[1:])) if stop.any() else 0}

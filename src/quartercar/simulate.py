@@ -213,12 +213,12 @@ class SimulationResult:
         # metrics.peak / peak_abs / rms); max|x| is max(max x, -min x)
         x = self.data[[RESULT_NAMES.index(q) for q in _metrics.QUANTITIES], span]
         mx, mn = x.max(axis=1), x.min(axis=1)
-        rms = np.sqrt(np.mean(np.square(x), axis=1))
+        rms = np.sqrt(np.mean(np.square(x, out=x), axis=1))  # in place: x is a copy (fancy index)
         out = {}
-        for i, q in enumerate(_metrics.QUANTITIES):
-            out[f"peak_{q}"] = float(mx[i])
-            out[f"peak_abs_{q}"] = float(max(mx[i], -mn[i]))
-            out[f"rms_{q}"] = float(rms[i])
+        for q, hi, lo, r in zip(_metrics.QUANTITIES, mx.tolist(), mn.tolist(), rms.tolist()):
+            out[f"peak_{q}"] = hi
+            out[f"peak_abs_{q}"] = max(hi, -lo)
+            out[f"rms_{q}"] = r
         out["settling_time_body_disp"] = _metrics.settling_time(t[span], self.body_disp[span], settling_band)
         dt = float(t[1] - t[0]) if t.size > 1 else 0.0
         out.update(_metrics.contact_events(dt, self.contact[span], self.stop_force[span] != 0.0))
