@@ -1,0 +1,84 @@
+"""Where a run's time goes: stepping, emitting the output grid, and ``metrics()`` afterwards.
+
+For each damper law of the paper, one 10 s paper-bump run at the default
+tolerances, timed three ways in interleaved rounds (medians, so a drift of the
+machine's speed hits all alike):
+
+* ``grid``: ``simulate()`` with the 1 ms output grid (10,001 points of the 14 rows);
+* ``final``: the same run with ``output="final"`` (the same steps, one output
+  point), so ``grid - final`` is the cost of the grid, printed per point;
+* ``metrics``: ``res.metrics()`` on the grid run's result, and its share of the run.
+
+The exact paths (linear and piecewise laws on this road take no step, see
+``bench_kernel.py``) sample their closed form on the output grid, so their
+``final`` run samples a coarser lattice: there ``grid - final`` is the cost of the
+grid including the lattice it needs. ``steps only`` rows run those laws with
+``exact_linear=False`` (every law stepped). Run: ``python benchmarks/bench_emission.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+import quartercar as qc
+from quartercar.paper_defaults import paper_c_c2
+
+STEPS_ONLY = qc.SolverOptions(exact_linear=False)
+
+
+def median_time(fn, n: int) -> float:
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=9, help="rounds (%(default)s)")
+    args = ap.parse_args()
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    laws = {
+        "linear": qc.dampers.Linear.paper(),
+        "piecewise": qc.dampers.Piecewise.paper(paper_c_c2("proportional")),
+        "piecewise-continuous": qc.dampers.Piecewise.paper(paper_c_c2("continuous"), form="continuous"),
+        "polynomial": qc.dampers.Polynomial.paper(),
+    }
+    cases = [(name, "default", law, None) for name, law in laws.items()]
+    cases += [(name, "steps only", laws[name], STEPS_ONLY) for name in ("linear", "piecewise")]
+    runs = {}
+    for name, label, law, opts in cases:
+        res = qc.simulate(car, law, road, solver=opts)
+        res.metrics()
+        qc.simulate(car, law, road, solver=opts, output="final")
+        runs[(name, label)] = (
+            lambda law=law, opts=opts: qc.simulate(car, law, road, solver=opts),
+            lambda law=law, opts=opts: qc.simulate(car, law, road, solver=opts, output="final"),
+            res.metrics,
+            res.stats["accepted_steps"] + res.stats["rejected_steps"],
+            res.data.shape[1],
+        )
+    times = {key: ([], [], []) for key in runs}
+    load0 = os.getloadavg()[0]
+    for _ in range(args.repeat):
+        for key, (grid, final, metrics, _, _) in runs.items():
+            for i, fn in enumerate((grid, final, metrics)):
+                times[key][i].append(median_time(fn, 10))
+    print(f"load average (1 min) before the timing: {load0:.2f}")
+    print(f"{'law':22s} {'solver':>10s} {'steps':>6s} {'grid ms':>8s} {'final ms':>9s} {'ns/point':>9s} "
+          f"{'metrics ms':>10s} {'metrics/run':>11s}")
+    for (name, label), (_, _, _, steps, n_pts) in runs.items():
+        g, f, m = (float(np.median(v)) for v in times[(name, label)])
+        print(f"{name:22s} {label:>10s} {steps:6d} {g * 1e3:8.3f} {f * 1e3:9.3f} {(g - f) / n_pts * 1e9:9.1f} "
+              f"{m * 1e3:10.3f} {m / g:11.0%}", flush=True)
+    print(f"load average (1 min) after: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
