@@ -333,3 +333,29 @@ force = {HARD_F}
     r, ref = s.run("cvd"), _sim(car, law, t_end=1.5, solver=qc.SolverOptions())
     assert np.array_equal(r.body_acc, ref.body_acc)
     assert tomllib.loads(text)["damper"]["soft"] == law.soft.to_dict()
+
+
+def test_batch_of_curve_laws_equals_single_runs(car):
+    """Tables of different sizes in one batch (rows padded) run as they do alone."""
+    laws = [dampers.Skyhook(2500.0, **_curves()), dampers.Skyhook(None, mode="on-off", soft=(LOW_V, LOW_F),
+                                                                  hard=(HARD_V, HARD_F)),
+            dampers.ADD(soft=dampers.Linear(C_MIN), hard=(HARD_V, HARD_F)), dampers.Skyhook(2500.0, C_MIN, C_MAX)]
+    road = qc.roads.cosine_bumps([BUMP])
+    b = qc.simulate_batch(car, laws, road, 2.0, store=True)
+    for i, law in enumerate(laws):
+        assert np.array_equal(b.result(i).body_acc, qc.simulate(car, law, road, 2.0).body_acc)
+
+
+def test_optimise_tunes_the_gain_of_a_curve_law(car):
+    """optimise varies c_sky through the law's dict (curves kept); c_min does not apply."""
+    from quartercar.studies import optimise, sweep
+
+    road = qc.roads.cosine_bumps([BUMP])
+    base = sweep.Base(car, dampers.Skyhook(2000.0, **_curves()), road, t_end=2.0)
+    res = optimise.optimise(base, {"c_sky": (500.0, 8000.0)}, maxiter=1, popsize=3)
+    assert res.damper.curves is not None and res.damper.c_sky == pytest.approx(res.x[0], rel=1e-15)
+    assert res.damper.soft.to_dict() == base.damper.soft.to_dict()
+    single = qc.simulate(car, res.damper, road, 2.0).metrics()
+    assert res.value == pytest.approx(single["rms_body_acc"], rel=1e-12)
+    with pytest.raises(InputError, match="c_min"):
+        sweep.target(base.damper, "c_min")

@@ -111,7 +111,7 @@ def _gain(name: str, value, mode: str) -> float:
     if mode == "on-off":
         if value not in (None, 0, 0.0):
             raise InputError(f"The parameter '{name}' does not apply to mode 'on-off' (it switches between "
-                             "c_min and c_max); leave it out or 0.")
+                             "the ends of the damper range); leave it out or 0.")
         return 0.0
     if value is None:
         raise InputError(f"The parameter '{name}' is required in mode 'continuous'.")
