@@ -165,20 +165,12 @@ def law_edges(kind, p, seg):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def law_segment_of(kind, p, s):
-    """Segment holding switching value ``s`` (edges belong to the upper segment)."""
+    """Segment holding switching value ``s`` (edges belong to the upper segment: the
+    number of kind-0 edges ``b_1..b_{n-1}`` at or below ``s``)."""
     if has_state(p) and kind != KIND_SEGMENTS:
         return _ctl.segment_of(kind, p, s)
     q = law_params(p)
-    n = int(q[0])
-    lo = 0
-    hi = n - 1
-    while lo < hi:  # first segment whose upper edge is > s
-        mid = (lo + hi) // 2
-        if q[2 + mid] > s:
-            hi = mid
-        else:
-            lo = mid + 1
-    return lo
+    return np.searchsorted(q[2:int(q[0]) + 1], s, side="right")
 
 
 @njit(cache=True, error_model="numpy", inline="always")

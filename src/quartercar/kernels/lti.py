@@ -302,8 +302,7 @@ def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
 @njit(cache=True, error_model="numpy")
 def _affine_system(car, grav, c0, c1, x0):
     """``(A, y_eq)``: the system matrix and the static equilibrium of the affine
-    system (force ``c0 + c1 v``, road at ``x0``), as :func:`advance` and
-    :func:`_advance_forced` start from."""
+    system (force ``c0 + c1 v``, road at ``x0``), as :func:`forced_start` starts from."""
     a = np.empty((4, 4))
     system_matrix(car, c1, a)
     y_eq = np.empty(4)
@@ -312,76 +311,52 @@ def _affine_system(car, grav, c0, c1, x0):
 
 
 @njit(cache=True, error_model="numpy")
-def _grid_start(a, e, t, k_out, dt_out, phi, ej):
-    """``ej = exp(A (t_k - t)) e``, the homogeneous deviation ``e`` at time ``t``
-    carried to the first grid point ``t_k = k_out dt_out``, and
+def grid_start(a, e, t, k_out, dt_out):
+    """``(phi, ej)``: ``ej = exp(A (t_k - t)) e``, the homogeneous deviation ``e`` at time
+    ``t`` carried to the first grid point ``t_k = k_out dt_out``, and
     ``phi = exp(A dt_out)``, the map from one grid point to the next."""
+    phi = np.empty((4, 4))
+    ej = np.empty(4)
     expm4(a, max(k_out * dt_out - t, 0.0), phi)
     _mv(phi, e, ej)
     expm4(a, dt_out, phi)
+    return phi, ej
 
 
 @njit(cache=True, error_model="numpy")
-def advance(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold):
-    """Advance the state ``y`` (4,) exactly from ``t`` to ``t_b`` and emit the grid points.
+def emit_flat(car, grav, c0, c1, x0, a, y_eq, e, t, k_out, kb, grid, window, out, metrics_out, fold):
+    """Emit the grid points ``[k_out, kb)`` (``kb > k_out``) of a stretch on a flat road (``x_r = x0``)
+    that starts at ``t`` with the deviation ``e`` from the equilibrium ``y_eq`` of the
+    system matrix ``a`` (force ``c0 + c1 v``): ``e_j = Phi^j e_0``, ``Phi = exp(A dt_out)``.
 
-    ``law`` is ``(c0, c1, x0)``: the force ``c0 + c1 v`` (N) and the road's constant
-    part, m; ``road`` is ``(n_phasors, phasors)``: the road's sinusoids of
-    :func:`.roads.road_phasors` (``n_phasors = 0``: flat); ``stretch`` is ``(t, t_b,
-    k_out, last)``: the stretch, its first grid point and whether it ends the run;
-    ``grid`` and ``window`` are the integrator's tuples. As the integrator's modes:
-    ``out`` an array and ``metrics_out = None`` writes the grid points ``k >= k_store`` into
-    ``out``; ``out = None`` and ``metrics_out`` an array folds those in the window
-    ``[w0, w1]`` into ``fold`` (max, min, sum of squares per METRIC_NAMES
-    quantity; ``metrics_out`` itself is only the mode flag). Returns ``(next grid index,
-    number of points folded)``; ``y`` becomes the state at ``t_b``. Returns
-    ``(-1, 0)`` and leaves ``y`` alone if a phasor meets an undamped resonance.
-    """
-    c0, c1, x0 = law
-    n_phasors = road[0]
-    t, t_b, k_out, last = stretch
-    t_end, dt_out, n_out, k_store, _ = grid  # a uniform grid (see .lti_times for given times)
+    The modes, ``grid`` and ``window`` are those of :func:`.lti_times.advance`: into
+    ``out`` the points ``k >= k_store``; into ``fold`` those in the window, their
+    sums of squares by doubling (:func:`_fold_exact`). Returns the number of points
+    folded."""
+    _, dt_out, _, k_store, _ = grid
     w0, w1 = window
-    if n_phasors > 0:
-        return _advance_forced(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold)
-    nq = fold.shape[1]
-    a, y_eq = _affine_system(car, grav, c0, c1, x0)
-    e = np.empty(4)
-    for i in range(4):
-        e[i] = y[i] - y_eq[i]
-    kb = _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end)
-    phi = np.empty((4, 4))
-    ej = np.empty(4)
-    w4 = np.empty(4)
-    yj = np.empty(4)
-    q = np.empty(nq)
-    n_pts = 0.0
-    if kb > k_out:
-        _grid_start(a, e, t, k_out, dt_out, phi, ej)
-        if out is not None:
-            for k in range(k_out, kb):
-                if k >= k_store:
-                    for i in range(4):
-                        yj[i] = ej[i] + y_eq[i]
-                    f, tyre = _quantities(yj, car, grav, c0, c1, x0, q)
-                    write_row(out, k - k_store, k * dt_out, x0, yj, q[0], q[3], f, tyre)
-                _mv(phi, ej, w4)
-                _copy(w4, ej)
-        if metrics_out is not None:
-            ka = _first_at_or_after(k_out, kb, dt_out, w0)
-            kz = _first_after(ka, kb, dt_out, w1)
-            n = kz - ka
-            if n > 0:
-                # deviation at the first point in the window: ej <- Phi^(ka - k_out) ej
-                _power_apply(phi, ka - k_out, ej)
-                _fold_exact(phi, ej, n, y_eq, car, grav, c0, c1, x0, fold, q)
-                n_pts = float(n)
-    # the state at t_b, from y(t) in one exponential (the same in both modes)
-    expm4(a, t_b - t, phi)
-    _mv(phi, e, w4)
-    for i in range(4):
-        y[i] = w4[i] + y_eq[i]
-    return kb, n_pts
+    q = np.empty(fold.shape[1])
+    phi, ej = grid_start(a, e, t, k_out, dt_out)
+    if out is not None:
+        w4 = np.empty(4)
+        yj = np.empty(4)
+        for k in range(k_out, kb):
+            if k >= k_store:
+                for i in range(4):
+                    yj[i] = ej[i] + y_eq[i]
+                f, tyre = _quantities(yj, car, grav, c0, c1, x0, q)
+                write_row(out, k - k_store, k * dt_out, x0, yj, q[0], q[3], f, tyre)
+            _mv(phi, ej, w4)
+            _copy(w4, ej)
+    if metrics_out is not None:
+        ka = _first_at_or_after(k_out, kb, dt_out, w0)
+        n = _first_after(ka, kb, dt_out, w1) - ka
+        if n > 0:
+            # deviation at the first point in the window: ej <- Phi^(ka - k_out) ej
+            _power_apply(phi, ka - k_out, ej)
+            _fold_exact(phi, ej, n, y_eq, car, grav, c0, c1, x0, fold, q)
+            return float(n)
+    return 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -434,12 +409,10 @@ def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
     while rem > 0:
         if rem & 1:  # append the block: g += pa gb pa^T, s += pa sb, pa <- pa mb
             _mm(pa, gb, w)
+            _mm(w, pa.T, w2)
             for i in range(4):
                 for j in range(4):
-                    total = 0.0
-                    for k in range(4):
-                        total += w[i, k] * pa[j, k]
-                    g[i, j] += total
+                    g[i, j] += w2[i, j]
             _mv(pa, sb, v)
             for i in range(4):
                 s[i] += v[i]
@@ -448,12 +421,7 @@ def _fold_exact(phi, e0, n, y_eq, car, grav, c0, c1, x0, fold, q):
         rem >>= 1
         if rem > 0:  # double the block: gb += mb gb mb^T, sb += mb sb, mb <- mb^2
             _mm(mb, gb, w)
-            for i in range(4):
-                for j in range(4):
-                    total = 0.0
-                    for k in range(4):
-                        total += w[i, k] * mb[j, k]
-                    w2[i, j] = total
+            _mm(w, mb.T, w2)
             _mv(mb, sb, v)
             for i in range(4):
                 for j in range(4):
@@ -578,69 +546,15 @@ def forced_start(car, grav, c0, c1, x0, n_phasors, phasors, y, t):
     return True, a, y_eq, yps, eh
 
 
-@njit(cache=True, error_model="numpy")
-def _advance_forced(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold):
-    """:func:`advance` on a road of sinusoids: ``y = y_eq + Re sum_m alpha_m Y_m e^{i w_m t}
-    + exp(A (t' - t)) e_h`` with the homogeneous part ``e_h`` fixed by ``y(t)``;
-    every grid point is evaluated (the stretches are short: a bump, a sine road)."""
-    c0, c1, x0 = law
-    n_phasors, phasors = road
-    t, t_b, k_out, last = stretch
-    t_end, dt_out, n_out, k_store, _ = grid
-    w0, w1 = window
-    nq = fold.shape[1]
-    ok, a, y_eq, yps, eh = forced_start(car, grav, c0, c1, x0, n_phasors, phasors, y, t)
-    if not ok:
-        return -1, 0.0
-    ypr = np.empty(4)
-    kb = _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end)
+@njit(cache=True, error_model="numpy", inline="always")
+def state_at(a, eh, y_eq, n_phasors, phasors, yps, t, tq, y):
+    """``y <- y_eq + y_p(tq) + exp(A (tq - t)) e_h``: the state at ``tq`` from the pieces
+    of :func:`forced_start` (no phasors: ``y_p = 0``)."""
     phi = np.empty((4, 4))
-    ej = np.empty(4)
     w4 = np.empty(4)
-    yj = np.empty(4)
-    q = np.empty(nq)
-    n_pts = 0.0
-    if kb > k_out:
-        tg0 = k_out * dt_out
-        _grid_start(a, eh, t, k_out, dt_out, phi, ej)
-        # phasors at the first grid point and their rotation per grid step
-        z = np.empty(n_phasors, dtype=np.complex128)
-        rot = np.empty(n_phasors, dtype=np.complex128)
-        for m in range(n_phasors):
-            z[m] = complex(phasors[0, m], phasors[1, m]) * np.exp(1j * (phasors[2, m] * (tg0 - phasors[3, m])))
-            rot[m] = np.exp(1j * (phasors[2, m] * dt_out))
-        for k in range(k_out, kb):
-            tg = k * dt_out
-            xr = x0
-            xrd = 0.0
-            for i in range(4):
-                yj[i] = ej[i] + y_eq[i]
-            for m in range(n_phasors):
-                zm = z[m]
-                xr += zm.real
-                xrd += (1j * phasors[2, m] * zm).real
-                for i in range(4):
-                    yj[i] += (yps[m, i] * zm).real
-                z[m] = zm * rot[m]
-            if out is not None:
-                if k >= k_store:
-                    f, tyre = _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
-                    write_row(out, k - k_store, tg, xr, yj, q[0], q[3], f, tyre)
-            if metrics_out is not None and w0 <= tg <= w1:
-                _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
-                for r in range(nq):
-                    v = q[r]
-                    fold[0, r] = max(fold[0, r], v)
-                    fold[1, r] = min(fold[1, r], v)
-                    fold[2, r] += v * v
-                n_pts += 1.0
-            _mv(phi, ej, w4)
-            _copy(w4, ej)
-    # the state at t_b: particular part there plus the homogeneous part carried from t
-    expm4(a, t_b - t, phi)
+    ypr = np.empty(4)
+    expm4(a, tq - t, phi)
     _mv(phi, eh, w4)
-    _phasor_part(n_phasors, phasors, yps, t_b, ypr)
+    _phasor_part(n_phasors, phasors, yps, tq, ypr)
     for i in range(4):
         y[i] = w4[i] + y_eq[i] + ypr[i]
-    return kb, n_pts
-

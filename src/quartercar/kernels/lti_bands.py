@@ -260,7 +260,7 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
     The road is ``x0`` plus the ``n_ph`` phasors ``phasors`` of :func:`.roads.road_phasors`
     (0: flat). ``mats`` is :func:`band_matrices` of ``c1``; ``work`` (W_ROWS, W_COLS) and ``cw``
     (n_ph or more, 8; complex) are scratch.
-    The modes (``out``/``metrics_out``), the grid and the window are those of :func:`.lti.advance`.
+    The modes (``out``/``metrics_out``), the grid and the window are those of :func:`.lti_times.advance`.
 
     Returns ``(next grid index, points folded, t_new, direction)``: ``y`` becomes the state at
     ``t_new``; direction 0: no crossing (``t_new = t_x``); +1 or -1: ``v`` crossed ``hi`` upward

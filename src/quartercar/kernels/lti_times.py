@@ -1,8 +1,12 @@
-"""Exact advance over a linear stretch (see :mod:`.lti`) with output at given times.
+"""The integrator's exact advance over a linear stretch (the closed form of :mod:`.lti`).
 
-:func:`.lti.advance` emits a uniform grid ``k dt_out`` by powers of ``exp(A dt_out)``;
-with output times ``t_eval`` (:func:`quartercar.simulate` with ``t_eval``) every point
-is instead carried from the stretch's start in one exponential. No I/O.
+One frame for every case: the stretch's solution ``y(t') = y_eq + y_p(t') + exp(A (t' - t))
+e_h`` (:func:`.lti.forced_start`), its output, and the state at the stretch's end
+(:func:`.lti.state_at`). The output is the uniform grid ``k dt_out``, by powers of
+``exp(A dt_out)`` (:func:`.lti.emit_flat` on a flat road, with the sums of squares in
+``O(log n)``; :func:`_emit_forced` on a road of sinusoids), or the output times
+``t_eval`` (:func:`quartercar.simulate` with ``t_eval``), each point carried from the
+stretch's start in one exponential (:func:`_emit_at_times`). No I/O.
 """
 
 from __future__ import annotations
@@ -11,38 +15,120 @@ import numpy as np
 from numba import njit
 
 from .folding import fold_point
-from .lti import _mv, _phasor_part, _quantities_r, expm4, forced_start, write_row
-from .lti import advance as advance_uniform
+from .lti import _grid_range, _mv, _phasor_part, _quantities_r, emit_flat, expm4, forced_start, state_at
+from .lti import grid_start, write_row
 
 
 @njit(cache=True, error_model="numpy")
 def advance(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold):
-    """:func:`.lti.advance` (same arguments and returns) on the uniform grid or at the
-    grid's output times ``t_eval``."""
+    """Advance the state ``y`` (4,) exactly from ``t`` to ``t_b`` and emit the output points.
+
+    ``law`` is ``(c0, c1, x0)``: the force ``c0 + c1 v`` (N) and the road's constant
+    part, m; ``road`` is ``(n_phasors, phasors)``: the road's sinusoids of
+    :func:`.roads.road_phasors` (``n_phasors = 0``: flat); ``stretch`` is ``(t, t_b,
+    k_out, last)``: the stretch, its first output index and whether it ends the run;
+    ``grid`` and ``window`` are the integrator's tuples (``grid[4]`` the output times,
+    empty for the uniform grid). As the integrator's modes: ``out`` an array and
+    ``metrics_out = None`` writes the points ``k >= k_store`` into ``out``; ``out = None``
+    and ``metrics_out`` an array folds those in the window ``[w0, w1]`` into ``fold``
+    (max, min, sum of squares per METRIC_NAMES quantity; ``metrics_out`` itself is only
+    the mode flag). Returns ``(next output index, number of points folded)``; ``y``
+    becomes the state at ``t_b``. Returns ``(-1, 0)`` and leaves ``y`` alone if a phasor
+    meets an undamped resonance.
+    """
+    c0, c1, x0 = law
+    n_phasors, phasors = road
+    t, t_b, k_out, last = stretch
+    ok, a, y_eq, yps, eh = forced_start(car, grav, c0, c1, x0, n_phasors, phasors, y, t)
+    if not ok:
+        return -1, 0.0
     if grid[4].size:
-        return _advance_at_times(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold)
-    return advance_uniform(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold)
+        kb, n_pts = _emit_at_times(car, grav, law, road, a, y_eq, yps, eh, stretch, grid, window, out, metrics_out,
+                                   fold)
+    else:
+        kb = _grid_range(k_out, grid[2], grid[1], t, t_b, last, grid[0])
+        n_pts = 0.0
+        if kb > k_out and n_phasors > 0:
+            n_pts = _emit_forced(car, grav, law, road, a, y_eq, yps, eh, t, k_out, kb, grid, window, out,
+                                 metrics_out, fold)
+        elif kb > k_out:
+            n_pts = emit_flat(car, grav, c0, c1, x0, a, y_eq, eh, t, k_out, kb, grid, window, out, metrics_out, fold)
+    state_at(a, eh, y_eq, n_phasors, phasors, yps, t, t_b, y)
+    return kb, n_pts
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _emit_point(car, grav, c0, c1, xr, xrd, yj, tg, kk, out, metrics_out, fold, q):
+    """Write (``out`` mode, column ``kk``) or fold (``metrics_out`` mode) the output point
+    at time ``tg``: state ``yj``, road ``(x_r, x_r')``."""
+    f, tyre = _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
+    if out is not None:
+        write_row(out, kk, tg, xr, yj, q[0], q[3], f, tyre)
+    if metrics_out is not None:
+        for r in range(q.size):
+            fold_point(fold, r, q[r])
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_at_times(car, grav, law, road, y, stretch, grid, window, out, metrics_out, fold):
-    """:func:`advance` with output at the given times ``t_eval`` (flat or sinusoidal road):
-    each point from the state at ``t`` in one exponential, ``y(t_k) = y_eq + y_p(t_k)
-    + exp(A (t_k - t)) e_h``, so no error accumulates between unevenly spaced points."""
+def _emit_forced(car, grav, law, road, a, y_eq, yps, eh, t, k_out, kb, grid, window, out, metrics_out, fold):
+    """Emit the uniform grid points ``[k_out, kb)`` (``kb > k_out``) on a road of sinusoids: the homogeneous
+    part by powers of ``exp(A dt_out)``, the phasors rotated by ``exp(i w dt_out)`` per
+    point (the stretches are short: a bump, a sine road). Returns the number folded."""
+    c0, c1, x0 = law
+    n_phasors, phasors = road
+    _, dt_out, _, k_store, _ = grid
+    w0, w1 = window
+    phi, ej = grid_start(a, eh, t, k_out, dt_out)
+    w4 = np.empty(4)
+    yj = np.empty(4)
+    q = np.empty(fold.shape[1])
+    n_pts = 0.0
+    # phasors at the first grid point and their rotation per grid step
+    tg0 = k_out * dt_out
+    z = np.empty(n_phasors, dtype=np.complex128)
+    rot = np.empty(n_phasors, dtype=np.complex128)
+    for m in range(n_phasors):
+        z[m] = complex(phasors[0, m], phasors[1, m]) * np.exp(1j * (phasors[2, m] * (tg0 - phasors[3, m])))
+        rot[m] = np.exp(1j * (phasors[2, m] * dt_out))
+    for k in range(k_out, kb):
+        tg = k * dt_out
+        xr = x0
+        xrd = 0.0
+        for i in range(4):
+            yj[i] = ej[i] + y_eq[i]
+        for m in range(n_phasors):
+            zm = z[m]
+            xr += zm.real
+            xrd += (1j * phasors[2, m] * zm).real
+            for i in range(4):
+                yj[i] += (yps[m, i] * zm).real
+            z[m] = zm * rot[m]
+        if (out is not None and k >= k_store) or (metrics_out is not None and w0 <= tg <= w1):
+            _emit_point(car, grav, c0, c1, xr, xrd, yj, tg, k - k_store, out, metrics_out, fold, q)
+            if metrics_out is not None:
+                n_pts += 1.0
+        _mv(phi, ej, w4)
+        for i in range(4):
+            ej[i] = w4[i]
+    return n_pts
+
+
+@njit(cache=True, error_model="numpy")
+def _emit_at_times(car, grav, law, road, a, y_eq, yps, eh, stretch, grid, window, out, metrics_out, fold):
+    """Emit the output times ``t_eval[k]`` of the stretch from ``k_out`` on, each point
+    from the state at ``t`` in one exponential, ``y(t_k) = y_eq + y_p(t_k) + exp(A (t_k
+    - t)) e_h``, so no error accumulates between unevenly spaced points. Returns
+    ``(next output index, number of points folded)``."""
     c0, c1, x0 = law
     n_phasors, phasors = road
     t, t_b, k_out, last = stretch
     t_end, dt_out, n_out, k_store, t_eval = grid
     w0, w1 = window
-    nq = fold.shape[1]
-    ok, a, y_eq, yps, eh = forced_start(car, grav, c0, c1, x0, n_phasors, phasors, y, t)
-    if not ok:
-        return -1, 0.0
     ypr = np.empty(4)
     phi = np.empty((4, 4))
     w4 = np.empty(4)
     yj = np.empty(4)
-    q = np.empty(nq)
+    q = np.empty(fold.shape[1])
     n_pts = 0.0
     k = k_out
     while k < n_out:
@@ -55,17 +141,8 @@ def _advance_at_times(car, grav, law, road, y, stretch, grid, window, out, metri
             xr, xrd = _phasor_part(n_phasors, phasors, yps, tg, ypr)
             for i in range(4):
                 yj[i] = w4[i] + y_eq[i] + ypr[i]
-            f, tyre = _quantities_r(yj, car, grav, c0, c1, x0 + xr, xrd, q)
-            if out is not None:
-                write_row(out, k - k_store, tg, x0 + xr, yj, q[0], q[3], f, tyre)
+            _emit_point(car, grav, c0, c1, x0 + xr, xrd, yj, tg, k - k_store, out, metrics_out, fold, q)
             if metrics_out is not None:
-                for r in range(nq):
-                    fold_point(fold, r, q[r])
                 n_pts += 1.0
         k += 1
-    expm4(a, t_b - t, phi)
-    _mv(phi, eh, w4)
-    _phasor_part(n_phasors, phasors, yps, t_b, ypr)
-    for i in range(4):
-        y[i] = w4[i] + y_eq[i] + ypr[i]
     return k, n_pts

@@ -61,54 +61,100 @@ def table_interval(rp, off, m, inv_h, ts):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def term_at(rp, i):
+    """``(j, kind)``: where the row of term ``i`` starts in ``rp`` and its kind."""
+    j = 1 + TERM_WIDTH * i
+    return j, int(rp[j + KIND])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def bump_of(rp, j):
+    """``(t0, t1, amp)`` of the cosine bump term at ``rp[j:]``."""
+    return rp[j + BUMP_T0], rp[j + BUMP_T1], rp[j + BUMP_AMP]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def step_of(rp, j):
+    """``(t0, h0, t1, h1)`` of the Adams STEP term at ``rp[j:]``."""
+    return rp[j + STEP_T0], rp[j + STEP_H0], rp[j + STEP_T1], rp[j + STEP_H1]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sine_of(rp, j):
+    """``(amp, freq, phase, t_start, t_stop)`` of the sine term at ``rp[j:]``."""
+    return rp[j + SINE_AMP], rp[j + SINE_FREQ], rp[j + SINE_PHASE], rp[j + SINE_START], rp[j + SINE_STOP]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _ends(ts, t0, h0, t1, h1):
+    """``(True, h0)`` before ``t0``, ``(True, h1)`` from ``t1`` on, else ``(False, 0)``: the
+    constant ends of a transition from ``h0`` to ``h1`` over ``[t0, t1)``."""
+    if ts < t0:
+        return True, h0
+    if ts >= t1:
+        return True, h1
+    return False, 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def step_ends(rp, j, ts):
+    """:func:`_ends` of the Adams STEP term at ``rp[j:]``."""
+    t0, h0, t1, h1 = step_of(rp, j)
+    return _ends(ts, t0, h0, t1, h1)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def table_ends(rp, j, ts):
+    """:func:`_ends` of the sampled table term at ``rp[j:]``: its first and last sample."""
+    off = int(rp[j + TABLE_OFFSET])
+    m = int(rp[j + TABLE_N])
+    return _ends(ts, rp[off], rp[off + m], rp[off + m - 1], rp[off + 2 * m - 1])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def jump_level(rp, j, ts):
+    """Height of the Heaviside step term at ``rp[j:]`` on the interval ``ts`` selects."""
+    return rp[j + JUMP_H] if ts >= rp[j + JUMP_T0] else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def road_eval(rp, t, ts):
     """Return ``(x_r, x_r')`` at time ``t`` (s), with the interval chosen by ``ts``."""
-    n = int(rp[0])
     x = 0.0
     xd = 0.0
-    for i in range(n):
-        j = 1 + TERM_WIDTH * i
-        kind = int(rp[j + KIND])
+    for i in range(int(rp[0])):
+        j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0 = rp[j + BUMP_T0]
-            t1 = rp[j + BUMP_T1]
-            amp = rp[j + BUMP_AMP]
+            t0, t1, amp = bump_of(rp, j)
             if t0 <= ts < t1:
                 w = 2.0 * math.pi / (t1 - t0)
                 x += 0.5 * amp * (1.0 - math.cos(w * (t - t0)))
                 xd += 0.5 * amp * w * math.sin(w * (t - t0))
         elif kind == STEP:
-            t0 = rp[j + STEP_T0]
-            h0 = rp[j + STEP_H0]
-            t1 = rp[j + STEP_T1]
-            h1 = rp[j + STEP_H1]
-            if ts < t0:
-                x += h0
-            elif ts >= t1:
-                x += h1
+            ends, level = step_ends(rp, j, ts)
+            if ends:
+                x += level
             else:
+                t0, h0, t1, h1 = step_of(rp, j)
                 u = (t - t0) / (t1 - t0)
                 x += h0 + (h1 - h0) * u * u * (3.0 - 2.0 * u)
                 xd += (h1 - h0) * 6.0 * u * (1.0 - u) / (t1 - t0)
         elif kind == HEAVISIDE:
-            if ts >= rp[j + JUMP_T0]:
-                x += rp[j + JUMP_H]
+            x += jump_level(rp, j, ts)
         elif kind == SINE:
-            t_start = rp[j + SINE_START]
-            if t_start <= ts < rp[j + SINE_STOP]:
-                amp = rp[j + SINE_AMP]
-                w = 2.0 * math.pi * rp[j + SINE_FREQ]
-                arg = w * (t - t_start) + rp[j + SINE_PHASE]
+            amp, freq, phase, t_start, t_stop = sine_of(rp, j)
+            if t_start <= ts < t_stop:
+                w = 2.0 * math.pi * freq
+                arg = w * (t - t_start) + phase
                 x += amp * math.sin(arg)
                 xd += amp * w * math.cos(arg)
         else:  # TABLE
-            off = int(rp[j + TABLE_OFFSET])
-            m = int(rp[j + TABLE_N])
-            if ts < rp[off]:
-                x += rp[off + m]
-            elif ts >= rp[off + m - 1]:
-                x += rp[off + 2 * m - 1]
+            ends, level = table_ends(rp, j, ts)
+            if ends:
+                x += level
             else:
+                off = int(rp[j + TABLE_OFFSET])
+                m = int(rp[j + TABLE_N])
                 lo = table_interval(rp, off, m, rp[j + TABLE_INV_H], ts)
                 hi = lo + 1
                 t0 = rp[off + lo]
@@ -126,17 +172,17 @@ def road_const(rp, ts):
     reference counts.)"""
     flat = True
     for i in range(int(rp[0])):
-        j = 1 + TERM_WIDTH * i
-        kind = int(rp[j + KIND])
+        j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            flat = flat and not (rp[j + BUMP_T0] <= ts < rp[j + BUMP_T1])
+            t0, t1, _ = bump_of(rp, j)
+            flat = flat and not (t0 <= ts < t1)
         elif kind == STEP:
-            flat = flat and not (rp[j + STEP_T0] <= ts < rp[j + STEP_T1])
+            flat = flat and step_ends(rp, j, ts)[0]
         elif kind == SINE:
-            flat = flat and not (rp[j + SINE_START] <= ts < rp[j + SINE_STOP])
+            _, _, _, t_start, t_stop = sine_of(rp, j)
+            flat = flat and not (t_start <= ts < t_stop)
         elif kind == TABLE:
-            off = int(rp[j + TABLE_OFFSET])
-            flat = flat and not (rp[off] <= ts < rp[off + int(rp[j + TABLE_N]) - 1])
+            flat = flat and table_ends(rp, j, ts)[0]
     x, _ = road_eval(rp, ts, ts)
     return flat, x
 
@@ -153,12 +199,9 @@ def road_phasors(rp, ts, ph):
     n = 0
     xc = 0.0
     for i in range(int(rp[0])):
-        j = 1 + TERM_WIDTH * i
-        kind = int(rp[j + KIND])
+        j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0 = rp[j + BUMP_T0]
-            t1 = rp[j + BUMP_T1]
-            amp = rp[j + BUMP_AMP]
+            t0, t1, amp = bump_of(rp, j)
             if t0 <= ts < t1:  # amp/2 (1 - cos(w (t - t0)))
                 xc += 0.5 * amp
                 ph[0, n] = -0.5 * amp
@@ -166,36 +209,25 @@ def road_phasors(rp, ts, ph):
                 ph[2, n] = 2.0 * math.pi / (t1 - t0)
                 ph[3, n] = t0
                 n += 1
-        elif kind == STEP:
-            if ts < rp[j + STEP_T0]:
-                xc += rp[j + STEP_H0]
-            elif ts >= rp[j + STEP_T1]:
-                xc += rp[j + STEP_H1]
-            else:
-                return -1, 0.0
-        elif kind == HEAVISIDE:
-            if ts >= rp[j + JUMP_T0]:
-                xc += rp[j + JUMP_H]
         elif kind == SINE:
-            t_start = rp[j + SINE_START]
-            if t_start <= ts < rp[j + SINE_STOP]:
+            amp, freq, phase, t_start, t_stop = sine_of(rp, j)
+            if t_start <= ts < t_stop:
                 # amp sin(w (t - t_s) + phase) = Re(-i amp e^{i phase} e^{i w (t - t_s)})
-                amp = rp[j + SINE_AMP]
-                phase = rp[j + SINE_PHASE]
                 ph[0, n] = amp * math.sin(phase)
                 ph[1, n] = -amp * math.cos(phase)
-                ph[2, n] = 2.0 * math.pi * rp[j + SINE_FREQ]
+                ph[2, n] = 2.0 * math.pi * freq
                 ph[3, n] = t_start
                 n += 1
-        else:  # TABLE
-            off = int(rp[j + TABLE_OFFSET])
-            m = int(rp[j + TABLE_N])
-            if ts < rp[off]:
-                xc += rp[off + m]
-            elif ts >= rp[off + m - 1]:
-                xc += rp[off + 2 * m - 1]
+        else:  # a level (Heaviside) or a transition's constant ends (STEP, table)
+            if kind == HEAVISIDE:
+                ends, level = True, jump_level(rp, j, ts)
+            elif kind == STEP:
+                ends, level = step_ends(rp, j, ts)
             else:
+                ends, level = table_ends(rp, j, ts)
+            if not ends:
                 return -1, 0.0
+            xc += level
     return n, xc
 
 
