@@ -6,6 +6,7 @@ they skip locally, unless ``CI`` is set, in which case a missing Exudyn fails.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
@@ -57,8 +58,7 @@ def full_paper():
     """Both engines on the whole paper case (10 s, Eq. 11 bump, Table 1 car)."""
     laws, skipped = v.split_laws(_paper_laws())
     assert list(laws) == list(LAWS) and not skipped
-    comps = v.cross_check(PAPER.car, laws, PAPER.road, PAPER.t_end, dt_out=PAPER.dt_out, initial=PAPER.initial,
-                          gravity=v.gravity_value(PAPER.gravity), solver=PAPER.solver)
+    comps = v.cross_check(dataclasses.replace(PAPER, dampers=laws))
     return {c.name: c for c in comps}
 
 
@@ -417,3 +417,25 @@ def test_remaining_difference_is_exudyns_second_order_error(name):
     assert np.max(np.abs(off.body_disp - ours.body_disp)) > 300 * errs[1]
     worst_off = max(abs(r[4]) for r in v.compare_metrics(name, ours, off))
     assert worst_off > 20 * METRIC_TOL[name]
+
+
+def test_exudyn_gravity_true_is_standard_gravity():
+    """``gravity=True`` means 9.80665 m/s^2 in both engines (as :func:`quartercar.simulate` reads it),
+    not ``float(True)``: the equilibrium start of the Exudyn model then sits at the static
+    deflections of Table 1's springs under standard gravity."""
+    g = 9.80665
+    law = PAPER.dampers["linear"]
+    res = v.simulate_exudyn(PAPER.car, law, PAPER.road, 0.05, initial="equilibrium", gravity=True)
+    assert res.body_disp[0] == pytest.approx(-(476 + 50) * g / 220000 - 476 * g / 26400, rel=1e-12)
+    assert res.gravity == g
+
+
+@pytest.mark.parametrize("which", ["car", "damper", "road"])
+def test_exudyn_refuses_a_wrong_model_object_as_simulate_does(which):
+    args = {"car": PAPER.car, "damper": PAPER.dampers["linear"], "road": PAPER.road}
+    args[which] = "paper"
+    with pytest.raises(InputError) as ours:
+        v.simulate(args["car"], args["damper"], args["road"], 0.05)
+    with pytest.raises(InputError) as theirs:
+        v.simulate_exudyn(args["car"], args["damper"], args["road"], 0.05)
+    assert str(theirs.value) == str(ours.value) and f"'{which}'" in str(ours.value)

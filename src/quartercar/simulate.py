@@ -354,7 +354,6 @@ def _output_times(t_eval, t_end: float) -> np.ndarray:
     return np.ascontiguousarray(times)
 
 
-_gravity = gravity_value  # the name studies.validate imports
 
 #: Static equilibrium of Eq. 6-7, ``(x_s - x_u, x_u)`` in m, from ``(m_s, m_u, k_s, k_t, g,
 #: f(0), x_r(0))``; scalars or NumPy arrays (one variant per element). The kernels' own
@@ -507,12 +506,7 @@ def simulate(
     SimulationError
         If the state becomes non-finite (the message says when and which state).
     """
-    if not isinstance(car, QuarterCar):
-        raise InputError("The parameter 'car' must be a QuarterCar.")
-    if not isinstance(damper, Damper):
-        raise InputError("The parameter 'damper' must be a damper law from quartercar.dampers.")
-    if not isinstance(road, Road):
-        raise InputError("The parameter 'road' must be a Road from quartercar.roads.")
+    check_model(car, damper, road)
     solver = solver or SolverOptions()
     if output not in ("grid", "final"):
         raise InputError(f"The parameter 'output' must be 'grid' or 'final' (got {output!r}).")
@@ -554,7 +548,26 @@ def simulate(
         "segment_switches": int(info[_ki.INFO_SWITCHES]),
         "mode_switches": int(info[_ki.INFO_MODE_SWITCHES]),
     }
-    return SimulationResult(out, stats, label or getattr(damper, "name", ""),
+    return run_result(out, stats, label, car, damper, grav)
+
+
+def check_model(car: QuarterCar, damper: Damper, road: Road) -> None:
+    """Refuse a ``car``, ``damper`` or ``road`` that is not the package's object (one line
+    naming the parameter): the check of every engine that runs the model."""
+    if not isinstance(car, QuarterCar):
+        raise InputError("The parameter 'car' must be a QuarterCar.")
+    if not isinstance(damper, Damper):
+        raise InputError("The parameter 'damper' must be a damper law from quartercar.dampers.")
+    if not isinstance(road, Road):
+        raise InputError("The parameter 'road' must be a Road from quartercar.roads.")
+
+
+def run_result(data: np.ndarray, stats: dict, label: str, car: QuarterCar, damper: Damper,
+               grav: float) -> SimulationResult:
+    """The :class:`SimulationResult` of a run of ``car`` with ``damper`` at gravity ``grav``
+    (m/s^2): labelled with the damper's name unless ``label`` is given; static load
+    ``(m_s + m_u) g`` (standard gravity for a run without gravity)."""
+    return SimulationResult(data, stats, label or getattr(damper, "name", ""),
                             (car.m_s + car.m_u) * (grav if grav > 0.0 else STANDARD_GRAVITY), grav)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -57,7 +58,6 @@ def run(a: argparse.Namespace) -> int:
         print(f"skipped {name} (not cross-checked): {why}")
     if not laws:
         raise InputError("The scenario has no damper law that the Exudyn model can run.")
-    gravity = v.gravity_value(sc.gravity)
 
     from tqdm import tqdm
 
@@ -67,8 +67,7 @@ def run(a: argparse.Namespace) -> int:
                 bar.update(1)
             bar.set_postfix_str(text)
 
-        comps = v.cross_check(sc.car, laws, sc.road, t_end, dt_out=sc.dt_out, initial=sc.initial, gravity=gravity,
-                              solver=sc.solver, step=step, progress=tick)
+        comps = v.cross_check(dataclasses.replace(sc, dampers=laws, t_end=t_end), step=step, progress=tick)
 
     table = v.validation_frame(comps)
     timing = v.timing_frame(comps)

@@ -62,8 +62,9 @@ import numpy as np
 from ..dampers.base import Damper
 from ..errors import InputError, SimulationError, positive
 from ..roads import Road
-from ..simulate import RESULT_NAMES, SimulationResult, SolverOptions, _gravity, initial_state, simulate
-from ..vehicle import QuarterCar
+from ..scenario import Scenario
+from ..simulate import RESULT_NAMES, SimulationResult, SolverOptions, check_model, initial_state, run_result, simulate
+from ..vehicle import QuarterCar, gravity_value
 
 #: the four time histories of the paper's Fig. 7, in its order (i)-(iv)
 QUANTITIES = ("body_acc", "body_disp", "susp_defl", "wheel_acc")
@@ -100,11 +101,6 @@ def require_exudyn():
     except ImportError as e:
         raise ModuleNotFoundError(f"Exudyn is not available ({e}); {INSTALL_HINT}") from None
     return exudyn
-
-
-def gravity_value(gravity: bool | float) -> float:
-    """Gravity setting of a scenario (``True``/``False``/value) as m/s^2."""
-    return _gravity(gravity)
 
 
 def exudyn_step(dt_out: float, max_step: float = DEFAULT_STEP) -> float:
@@ -198,7 +194,7 @@ def simulate_exudyn(
     *,
     dt_out: float = 1e-3,
     initial: str = "rest",
-    gravity: float = 0.0,
+    gravity: bool | float = False,
     step: float = DEFAULT_STEP,
     label: str = "",
 ) -> SimulationResult:
@@ -218,9 +214,9 @@ def simulate_exudyn(
         Output (sensor) spacing, s.
     initial : {"rest", "equilibrium"}
         Initial state, as in :func:`quartercar.simulate`.
-    gravity : float
-        Gravitational acceleration, m/s^2 (0 = coordinates from static
-        equilibrium, the paper's setting).
+    gravity : bool or float
+        As in :func:`quartercar.simulate`: True = 9.80665 m/s^2, or a value
+        (off: coordinates from static equilibrium, the paper's setting).
     step : float
         Largest time step of the generalized-alpha solver, s; refined to
         divide ``dt_out`` (see :func:`exudyn_step`).
@@ -263,12 +259,13 @@ def simulate_exudyn(
         SensorObject,
     )
 
+    check_model(car, damper, road)
     law = exudyn_law(damper)
     t_end = positive("t_end", t_end)
     dt_out = positive("dt_out", dt_out)
     if dt_out > t_end:
         raise InputError(f"The parameter 'dt_out' must not exceed 't_end' ({dt_out:g} > {t_end:g}).")
-    gravity = float(gravity)
+    gravity = gravity_value(gravity)
     h, n_out, n_steps = run_size(t_end, dt_out, step)
     t_last = (n_out - 1) * dt_out
     y0 = initial_state(car, damper, road, initial, gravity)
@@ -418,7 +415,7 @@ def simulate_exudyn(
     stats = {"step": h, "steps": n_steps, "wall_time": wall, "spring_force": z("spring", "Force"),
              "road_off_grid_calls": road_x.misses,
              "state": mbs.GetSensorStoredData(sensors["state"])[:, 1] if n_state is not None else None}
-    return SimulationResult(data, stats, label or getattr(damper, "name", ""))
+    return run_result(data, stats, label, car, damper, gravity)
 
 
 class _RoadTable:
@@ -514,28 +511,15 @@ def split_laws(dampers: dict) -> tuple[dict, dict]:
     return run, skipped
 
 
-def cross_check(
-    car: QuarterCar,
-    dampers: dict,
-    road: Road,
-    t_end: float = 10.0,
-    *,
-    dt_out: float = 1e-3,
-    initial: str = "rest",
-    gravity: float = 0.0,
-    solver: SolverOptions | None = None,
-    step: float = DEFAULT_STEP,
-    progress=None,
-) -> list[Comparison]:
-    """Run quartercar and Exudyn on each law and compare the metrics.
+def cross_check(sc: Scenario, *, step: float = DEFAULT_STEP, progress=None) -> list[Comparison]:
+    """Run quartercar and Exudyn on each damper law of a scenario and compare the metrics.
 
     Parameters
     ----------
-    car, road : QuarterCar, Road
-    dampers : dict
-        Named laws (use :func:`split_laws` to drop laws without an Exudyn form).
-    t_end, dt_out, initial, gravity, solver
-        As in :func:`quartercar.simulate` (gravity in m/s^2).
+    sc : quartercar.scenario.Scenario
+        The car, the named laws (use :func:`split_laws` and :func:`dataclasses.replace`
+        to drop laws without an Exudyn form), the road and the run settings ``t_end``,
+        ``dt_out``, ``initial``, ``gravity`` (both engines) and ``solver`` (quartercar).
     step : float
         Largest Exudyn step, s.
     progress : callable, optional
@@ -547,22 +531,23 @@ def cross_check(
     -------
     list of Comparison
     """
+    car, road, t_end, dt_out, solver = sc.car, sc.road, sc.t_end, sc.dt_out, sc.solver
     require_exudyn()
     if car.has_stops_or_lift_off:
         raise InputError("The cross-check with Exudyn does not apply to a car with lift-off or travel stops "
                          "(its model has a linear tyre and no stops).")
-    kw = dict(dt_out=dt_out, initial=initial, gravity=float(gravity) or False)
+    kw = dict(dt_out=dt_out, initial=sc.initial, gravity=sc.gravity)
     # warm-up: the first call compiles the kernel (laws of one kind share it)
-    for law in dampers.values():
+    for law in sc.dampers.values():
         simulate(car, law, road, min(t_end, 10 * dt_out), dt_out=dt_out, solver=solver)
     out = []
-    for name, law in dampers.items():
+    for name, law in sc.dampers.items():
         if progress:
             progress(f"{name}: quartercar", False)
         ours, wall_q = timed_simulate(car, law, road, t_end, solver=solver, label=name, **kw)
         if progress:
             progress(f"{name}: Exudyn", True)
-        theirs = simulate_exudyn(car, law, road, t_end, step=step, label=name, **{**kw, "gravity": float(gravity)})
+        theirs = simulate_exudyn(car, law, road, t_end, step=step, label=name, **kw)
         if progress:
             progress("", True)
         out.append(Comparison(name, ours, theirs, wall_q, theirs.stats["wall_time"],
