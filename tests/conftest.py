@@ -206,3 +206,22 @@ def reference_solve_ivp(car, damper, road, t_end: float, t_eval: np.ndarray, rto
             k_edge += 1
         t = t_new
     return out
+
+
+def interrupt_chunks(monkeypatch, n: int) -> tuple[list, object]:
+    """Make :func:`quartercar.studies.sweep.run_chunk` raise KeyboardInterrupt on its ``n``-th
+    call (a user's Ctrl-C mid-sweep); returns ``(calls, real)``: the sizes of the chunks it was
+    called with and the real function."""
+    from quartercar.studies import sweep as sw
+
+    real = sw.run_chunk
+    calls = []
+
+    def flaky(packed, *a):
+        calls.append(len(packed))
+        if len(calls) == n:
+            raise KeyboardInterrupt
+        return real(packed, *a)
+
+    monkeypatch.setattr(sw, "run_chunk", flaky)
+    return calls, real

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import drawn_png
+from conftest import drawn_png, interrupt_chunks
 
 import quartercar as qc
 from quartercar.errors import InputError
@@ -183,16 +183,7 @@ def test_an_interrupted_optimisation_leaves_no_partial_set(tmp_path, monkeypatch
     s = opt.load_optimise_spec(spec)
     assert s.pareto is not None and s.pareto.chunk_size == 10
     out = tmp_path / "o"
-    real = sw.run_chunk
-    calls = []
-
-    def flaky(packed, *a):
-        calls.append(len(packed))
-        if len(calls) == 2:
-            raise KeyboardInterrupt
-        return real(packed, *a)
-
-    monkeypatch.setattr(sw, "run_chunk", flaky)
+    _, real = interrupt_chunks(monkeypatch, 2)
     with pytest.raises(KeyboardInterrupt):
         opt.run_optimise_spec(s, out, progress=False)
     assert sorted(p.name for p in out.iterdir()) == [".partial"]  # no optimum.toml without its Pareto files

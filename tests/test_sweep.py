@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import drawn_png
+from conftest import drawn_png, interrupt_chunks
 
 import quartercar as qc
 from quartercar.batch import METRIC_COLUMNS, metrics_frame, pack, run_packed
@@ -247,16 +247,7 @@ def test_sweep_figure_units():
 def test_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
     s = spec({"k_s": {"min": 15e3, "max": 40e3}, "c_s": {"min": 500.0, "max": 6000.0}}, 10, chunk_size=3)
     ref = sw.run_sweep(s, tmp_path / "ref.csv", progress=False)
-    calls = []
-    real = sw.run_chunk
-
-    def flaky(packed, *a):
-        calls.append(len(packed))
-        if len(calls) == 3:
-            raise KeyboardInterrupt
-        return real(packed, *a)
-
-    monkeypatch.setattr(sw, "run_chunk", flaky)
+    calls, real = interrupt_chunks(monkeypatch, 3)
     out = tmp_path / "out.csv"
     with pytest.raises(KeyboardInterrupt):
         sw.run_sweep(s, out, progress=False)
