@@ -63,7 +63,7 @@ from ..dampers.base import Damper
 from ..errors import InputError, SimulationError, positive
 from ..roads import Road
 from ..scenario import Scenario
-from ..simulate import RESULT_NAMES, SimulationResult, SolverOptions, check_model, initial_state, run_result, simulate
+from ..simulate import RESULT_NAMES, SimulationResult, check_model, initial_state, run_result, simulate
 from ..vehicle import QuarterCar, gravity_value
 
 #: the four time histories of the paper's Fig. 7, in its order (i)-(iv)
