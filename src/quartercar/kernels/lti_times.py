@@ -15,8 +15,18 @@ import numpy as np
 from numba import njit
 
 from .folding import fold_point
-from .lti import _grid_range, _mv, _phasor_part, _quantities_r, emit_flat, expm4, forced_start, state_at
-from .lti import grid_start, write_row
+from .lti import (
+    _grid_range,
+    _mv,
+    _phasor_part,
+    _quantities_r,
+    emit_flat,
+    expm4,
+    forced_start,
+    grid_start,
+    state_at,
+    write_row,
+)
 
 
 @njit(cache=True, error_model="numpy")
