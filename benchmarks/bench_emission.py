@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 import quartercar as qc
-from quartercar.paper_defaults import paper_c_c2
+from timing import paper_laws  # benchmarks/timing.py, next to this script
 
 STEPS_ONLY = qc.SolverOptions(exact_linear=False)
 
@@ -44,12 +44,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=9, help="rounds (%(default)s)")
     args = ap.parse_args()
     car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
-    laws = {
-        "linear": qc.dampers.Linear.paper(),
-        "piecewise": qc.dampers.Piecewise.paper(paper_c_c2("proportional")),
-        "piecewise-continuous": qc.dampers.Piecewise.paper(paper_c_c2("continuous"), form="continuous"),
-        "polynomial": qc.dampers.Polynomial.paper(),
-    }
+    laws = paper_laws()
     cases = [(name, "default", law, None) for name, law in laws.items()]
     cases += [(name, "steps only", laws[name], STEPS_ONLY) for name in ("linear", "piecewise")]
     runs = {}

@@ -45,7 +45,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import quartercar as qc
-from quartercar.paper_defaults import paper_c_c2
+from timing import paper_laws  # benchmarks/timing.py, next to this script
 
 #: the baseline: RK45 at rtol 1e-6, atol 1e-9 (SciPy's 1e-6 would make it less accurate for the same
 #: cost), max_step 0.05 s, a fifth of a bump (without it RK45 steps over both 0.25 s bumps after the
@@ -150,12 +150,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
     car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
-    laws = {
-        "linear": qc.dampers.Linear.paper(),
-        "piecewise": qc.dampers.Piecewise.paper(paper_c_c2("proportional")),
-        "piecewise-continuous": qc.dampers.Piecewise.paper(paper_c_c2("continuous"), form="continuous"),
-        "polynomial": qc.dampers.Polynomial.paper(),
-    }
+    laws = paper_laws()
     t = np.arange(10001) * 1e-3
     t0 = time.perf_counter()
     qc.simulate(car, laws["linear"], road)

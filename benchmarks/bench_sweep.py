@@ -100,7 +100,7 @@ def main() -> None:
         for c in METRIC_COLUMNS:
             worst = max(worst, abs(frame.loc[i, c] - met[c]) / max(abs(met[c]), 1e-300))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"(* objects packing timed on 20000 variants and scaled)")
+    print("(* objects packing timed on 20000 variants and scaled)")
     print(f"agreement with single simulate() runs, {rows.size} random rows of N = {sizes[-1]}: "
           f"max relative difference {worst:.2e} (target 1e-9)")
     print(f"peak resident memory of this process: {peak:.0f} MiB (target < 1024 MiB)")

@@ -3,7 +3,8 @@
 Each law is run once first (compile and touch caches), then all laws are run
 in interleaved rounds, so machine load hits all alike, and the median wall and
 CPU time per run are compared to the first law's. Used by
-``bench_hysteresis.py`` and ``bench_controlled.py``.
+``bench_hysteresis.py``, ``bench_controlled.py``, ``bench_kernel.py`` and
+``bench_emission.py``.
 """
 
 from __future__ import annotations
@@ -15,12 +16,23 @@ import time
 import numpy as np
 
 import quartercar as qc
+from quartercar.paper_defaults import paper_c_c2
 
 
 def parser(doc: str, repeat: int = 30) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=doc)
     ap.add_argument("--repeat", type=int, default=repeat, help="rounds (%(default)s)")
     return ap
+
+
+def paper_laws() -> dict:
+    """The paper's four laws (Table 2 and the identified c_c2), by the names the benchmarks print."""
+    return {
+        "linear": qc.dampers.Linear.paper(),
+        "piecewise": qc.dampers.Piecewise.paper(paper_c_c2("proportional")),
+        "piecewise-continuous": qc.dampers.Piecewise.paper(paper_c_c2("continuous"), form="continuous"),
+        "polynomial": qc.dampers.Polynomial.paper(),
+    }
 
 
 def interleaved(run, named: dict, repeat: int) -> tuple[dict, dict]:

@@ -225,3 +225,105 @@ def interrupt_chunks(monkeypatch, n: int) -> tuple[list, object]:
 
     monkeypatch.setattr(sw, "run_chunk", flaky)
     return calls, real
+
+
+def sliding_exit_events(gap) -> list:
+    """solve_ivp events that end a Filippov sliding mode on a force jump: ``gap(t, y, hi)`` is the
+    force that holds the state on the surface minus the low (``hi`` False) or high side's force, so
+    sliding ends where it leaves that range; and ``v = 0``, where the sides' forces ``c v`` meet
+    (solve_ivp tests events at step ends only, so the exit must be seen before v changes sign)."""
+    def lo_ev(t, y, *_):
+        return gap(t, y, False)
+
+    def hi_ev(t, y, *_):
+        return gap(t, y, True)
+
+    def v_ev(t, y, *_):
+        return y[1] - y[3]
+
+    lo_ev.terminal, lo_ev.direction = True, -1
+    hi_ev.terminal, hi_ev.direction = True, 1
+    v_ev.terminal = True
+    return [lo_ev, hi_ev, v_ev]
+
+
+def hybrid_reference(car, force, bump, t_eval, y0, surface=None, sides=None, rtol=1e-10):
+    """solve_ivp (DOP853) states (len(y0), len(t_eval)) and the switches ``(t, kind)`` of a damper law
+    that jumps on a surface, over one cosine bump: restarted at the bump's ends and at each switch.
+
+    ``force(side, y) -> (f, z')`` is the law on one side (+1, -1) of ``surface``, a tuple (``s(y)``,
+    ``"body"`` or ``"wheel"``: whose acceleration is zero when sliding, a setter that puts ``y`` on
+    ``s = 0``); ``sides(y)`` the two sides' forces at ``y``, which bound the sliding mode's force.
+    """
+    ms, mu, ks, kt, ct = car.as_array()
+    edges = [0.0, bump[0], bump[1], float(t_eval[-1])]
+
+    def parts(t, y, mode):
+        xr, xrd = cosine_bump_road(bump, t)
+        d = y[0] - y[2]
+        tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
+        if mode == 0:
+            f, zd = force(1.0, y)
+        else:
+            f, zd = force(float(mode), y)
+        return d, tyre, f, zd
+
+    def rhs(t, y, mode):
+        d, tyre, f, zd = parts(t, y, mode)
+        if mode == 0:  # sliding: hold the surface's acceleration at zero
+            f = -ks * d if surface[1] == "body" else -ks * d - tyre
+        acc_s = (-ks * d - f) / ms
+        acc_u = (ks * d + tyre + f) / mu
+        if mode == 0:
+            zd = [0.0] * (len(y) - 4)  # ADD: z' = (x_s' - z) / tau_a = 0 on the surface
+        return [y[1], acc_s, y[3], acc_u, *zd]
+
+    def s_rate(t, y, mode):
+        dy = rhs(t, y, mode)
+        return dy[1] if surface[1] == "body" else -dy[3]
+
+    y = np.array(y0, dtype=float)
+    out = np.full((y.size, t_eval.size), np.nan)
+    mode = 1 if surface is None or surface[0](y) >= 0 else -1
+    switches = []
+    t = 0.0
+    k = 1
+    while t < t_eval[-1]:
+        t_stop = edges[k]
+        events = []
+        if surface is not None and mode != 0:
+            def ev(t_, y_, m):
+                return surface[0](y_) + m * 1e-13
+            ev.terminal, ev.direction = True, -mode
+            events = [ev]
+        elif surface is not None:
+            def force_gap(t_, y_, hi):
+                d, tyre, _, _ = parts(t_, y_, 1)
+                feq = -ks * d if surface[1] == "body" else -ks * d - tyre
+                lo_f, hi_f = sorted(sides(y_))
+                return feq - (hi_f if hi else lo_f)
+            events = sliding_exit_events(force_gap)
+        sol = solve_ivp(rhs, (t, t_stop), y, method="DOP853", rtol=rtol, atol=rtol * 1e-3, dense_output=True,
+                        events=events or None, args=(mode,), max_step=1e-3 if mode == 0 else np.inf)
+        t_new = float(sol.t[-1])
+        last = t_new >= t_eval[-1]
+        sel = (t_eval >= t) & ((t_eval <= t_new) if last else (t_eval < t_new))
+        out[:, sel] = sol.sol(t_eval[sel])
+        y = sol.y[:, -1].copy()
+        if sol.status == 1:
+            fired = [i for i, te in enumerate(sol.t_events) if te.size][0]
+            if mode != 0:
+                target = -mode
+                surface[2](y)
+                pushes_back = np.sign(s_rate(t_new, y, target)) == -target
+                onto = np.sign(s_rate(t_new, y, mode)) == -mode
+                mode = 0 if (pushes_back and onto) else target
+                switches.append((t_new, "slide" if mode == 0 else "cross"))
+            else:
+                assert fired < 2, "reference: sliding reached v = 0 without an exit"
+                mode = -1 if fired == 0 else 1
+                switches.append((t_new, "leave"))
+        if t_new >= t_stop:
+            k += 1
+        t = t_new
+    return out, switches

@@ -14,8 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import cosine_bump_road
-from scipy.integrate import solve_ivp
+from conftest import hybrid_reference
 
 import quartercar as qc
 from quartercar import dampers
@@ -74,88 +73,14 @@ GND = (lambda y: -y[3], "wheel", lambda y: y.__setitem__(3, 0.0))
 ADD_S = (lambda y: y[1] - y[4], "body", lambda y: y.__setitem__(4, y[1]))
 
 
+def _lines(y):
+    v = y[1] - y[3]
+    return C_MIN * v, C_MAX * v
+
+
 def reference(car, force, t_eval, y0, surface=None, rtol=1e-10):
-    """States (len(y0), len(t_eval)) and the switching instants of the hybrid system."""
-    ms, mu, ks, kt, ct = car.as_array()
-    edges = [0.0, BUMP[0], BUMP[1], float(t_eval[-1])]
-
-    def parts(t, y, mode):
-        xr, xrd = cosine_bump_road(BUMP, t)
-        d = y[0] - y[2]
-        tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
-        if mode == 0:
-            f, zd = force(1.0, y)
-        else:
-            f, zd = force(float(mode), y)
-        return d, tyre, f, zd
-
-    def rhs(t, y, mode):
-        d, tyre, f, zd = parts(t, y, mode)
-        if mode == 0:  # sliding: hold the surface's acceleration at zero
-            f = -ks * d if surface[1] == "body" else -ks * d - tyre
-        acc_s = (-ks * d - f) / ms
-        acc_u = (ks * d + tyre + f) / mu
-        if mode == 0:
-            zd = [0.0] * (len(y) - 4)  # ADD: z' = (x_s' - z) / tau_a = 0 on the surface
-        return [y[1], acc_s, y[3], acc_u, *zd]
-
-    def s_rate(t, y, mode):
-        dy = rhs(t, y, mode)
-        return dy[1] if surface[1] == "body" else -dy[3]
-
-    y = np.array(y0, dtype=float)
-    out = np.full((y.size, t_eval.size), np.nan)
-    mode = 1 if surface is None or surface[0](y) >= 0 else -1
-    switches = []
-    t = 0.0
-    k = 1
-    while t < t_eval[-1]:
-        t_stop = edges[k]
-        events = []
-        if surface is not None and mode != 0:
-            def ev(t_, y_, m):
-                return surface[0](y_) + m * 1e-13
-            ev.terminal, ev.direction = True, -mode
-            events = [ev]
-        elif surface is not None:
-            def force_gap(t_, y_, hi):
-                d, tyre, _, _ = parts(t_, y_, 1)
-                feq = -ks * d if surface[1] == "body" else -ks * d - tyre
-                v = y_[1] - y_[3]
-                return feq - (max(C_MIN * v, C_MAX * v) if hi else min(C_MIN * v, C_MAX * v))
-            lo_ev = lambda t_, y_, *_: force_gap(t_, y_, False)  # noqa: E731
-            hi_ev = lambda t_, y_, *_: force_gap(t_, y_, True)  # noqa: E731
-            # the sides' forces c_min v, c_max v meet at v = 0: sliding ends before v changes sign,
-            # and the exit must be seen before (solve_ivp tests events at step ends only)
-            v_ev = lambda t_, y_, *_: y_[1] - y_[3]  # noqa: E731
-            lo_ev.terminal, lo_ev.direction = True, -1
-            hi_ev.terminal, hi_ev.direction = True, 1
-            v_ev.terminal = True
-            events = [lo_ev, hi_ev, v_ev]
-        sol = solve_ivp(rhs, (t, t_stop), y, method="DOP853", rtol=rtol, atol=rtol * 1e-3, dense_output=True,
-                        events=events or None, args=(mode,), max_step=1e-3 if mode == 0 else np.inf)
-        t_new = float(sol.t[-1])
-        last = t_new >= t_eval[-1]
-        sel = (t_eval >= t) & ((t_eval <= t_new) if last else (t_eval < t_new))
-        out[:, sel] = sol.sol(t_eval[sel])
-        y = sol.y[:, -1].copy()
-        if sol.status == 1:
-            fired = [i for i, te in enumerate(sol.t_events) if te.size][0]
-            if mode != 0:
-                target = -mode
-                surface[2](y)
-                pushes_back = np.sign(s_rate(t_new, y, target)) == -target
-                onto = np.sign(s_rate(t_new, y, mode)) == -mode
-                mode = 0 if (pushes_back and onto) else target
-                switches.append((t_new, "slide" if mode == 0 else "cross"))
-            else:
-                assert fired < 2, "reference: sliding reached v = 0 without an exit"
-                mode = -1 if fired == 0 else 1
-                switches.append((t_new, "leave"))
-        if t_new >= t_stop:
-            k += 1
-        t = t_new
-    return out, switches
+    """:func:`conftest.hybrid_reference` over BUMP, the sliding force bounded by ``c_min v``, ``c_max v``."""
+    return hybrid_reference(car, force, BUMP, t_eval, y0, surface, _lines, rtol)
 
 
 def _states(r, n_z=0):

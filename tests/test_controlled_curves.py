@@ -14,8 +14,7 @@ import tomllib
 
 import numpy as np
 import pytest
-from conftest import cosine_bump_road
-from scipy.integrate import solve_ivp
+from conftest import hybrid_reference
 
 import quartercar as qc
 from quartercar import dampers
@@ -55,6 +54,9 @@ F_HARD = _interp(HARD_V, HARD_F)
 F_LOW = _interp(LOW_V, LOW_F)
 
 
+SKY = (lambda y: y[1], "body", lambda y: y.__setitem__(1, 0.0))  # x_s' = 0; sliding holds x_s'' = 0
+
+
 def _sim(car, law, t_end=T_END, solver=TIGHT):
     return qc.simulate(car, law, qc.roads.cosine_bumps([BUMP]), t_end, dt_out=1e-3, solver=solver)
 
@@ -68,67 +70,10 @@ def _rel_err(a, b):
 
 
 def reference(car, force, t_eval, y0, slide=None, rtol=1e-12):
-    """solve_ivp states (len(y0), len(t_eval)), restarted at the road's breakpoints and at each
-    switch on the on-off surface ``x_s' = 0``; ``force(side, y) -> (f, z')``. ``slide`` (on-off
-    only) gives the two sides' forces at ``y``; in the sliding mode ``x_s'' = 0``."""
-    ms, mu, ks, kt, ct = car.as_array()
-    edges = [0.0, BUMP[0], BUMP[1], float(t_eval[-1])]
-
-    def rhs(t, y, mode):
-        xr, xrd = cosine_bump_road(BUMP, t)
-        d = y[0] - y[2]
-        tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
-        f, zd = force(float(mode) if mode else 1.0, y)
-        if mode == 0:
-            f, zd = -ks * d, [0.0] * len(zd)
-        return [y[1], (-ks * d - f) / ms, y[3], (ks * d + tyre + f) / mu, *zd]
-
-    y = np.array(y0, dtype=float)
-    out = np.full((y.size, t_eval.size), np.nan)
-    mode = 1 if slide is None or y[1] >= 0 else -1
-    t, k, switches = 0.0, 1, []
-    while t < t_eval[-1]:
-        events = None
-        if slide is not None and mode != 0:
-            def ev(t_, y_, m):
-                return y_[1] + m * 1e-13
-            ev.terminal, ev.direction = True, -mode
-            events = [ev]
-        elif slide is not None:
-            def gap(t_, y_, hi):
-                lo_f, hi_f = sorted(slide(y_))
-                return -ks * (y_[0] - y_[2]) - (hi_f if hi else lo_f)
-            lo_ev = lambda t_, y_, *_: gap(t_, y_, False)  # noqa: E731
-            hi_ev = lambda t_, y_, *_: gap(t_, y_, True)  # noqa: E731
-            v_ev = lambda t_, y_, *_: y_[1] - y_[3]  # noqa: E731
-            lo_ev.terminal, lo_ev.direction = True, -1
-            hi_ev.terminal, hi_ev.direction = True, 1
-            v_ev.terminal = True
-            events = [lo_ev, hi_ev, v_ev]
-        sol = solve_ivp(rhs, (t, edges[k]), y, method="DOP853", rtol=rtol, atol=rtol * 1e-3, dense_output=True,
-                        events=events, args=(mode,), max_step=1e-3 if mode == 0 and slide is not None else np.inf)
-        t_new = float(sol.t[-1])
-        last = t_new >= t_eval[-1]
-        sel = (t_eval >= t) & ((t_eval <= t_new) if last else (t_eval < t_new))
-        out[:, sel] = sol.sol(t_eval[sel])
-        y = sol.y[:, -1].copy()
-        if sol.status == 1:
-            fired = [i for i, te in enumerate(sol.t_events) if te.size][0]
-            if mode != 0:
-                target = -mode
-                y[1] = 0.0
-                pushes_back = np.sign(rhs(t_new, y, target)[1]) == -target
-                onto = np.sign(rhs(t_new, y, mode)[1]) == -mode
-                mode = 0 if (pushes_back and onto) else target
-                switches.append("slide" if mode == 0 else "cross")
-            else:
-                assert fired < 2, "reference: sliding reached v = 0 without an exit"
-                mode = -1 if fired == 0 else 1
-                switches.append("leave")
-        if t_new >= edges[k]:
-            k += 1
-        t = t_new
-    return out, switches
+    """:func:`conftest.hybrid_reference` over BUMP, with the on-off surface ``x_s' = 0`` where
+    ``slide`` (the two sides' forces at ``y``) is given; returns the states and the switch kinds."""
+    out, switches = hybrid_reference(car, force, BUMP, t_eval, y0, SKY if slide is not None else None, slide, rtol)
+    return out, [kind for _, kind in switches]
 
 
 def _median_law(wanted, tau=0.0):

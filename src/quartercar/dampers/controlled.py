@@ -191,7 +191,31 @@ class _Hook(SemiActive):
         return np.clip(w, np.minimum(self.c_min * v, self.c_max * v), np.maximum(self.c_min * v, self.c_max * v))
 
 
-class Skyhook(_Hook):
+class _SingleHook(_Hook):
+    """Skyhook or groundhook: one gain, named by ``gain`` (its key in files and its argument)."""
+
+    gain = ""
+
+    @classmethod
+    def schema(cls):
+        """The checker of this law's table in input files (:mod:`quartercar.inputs`), ``type`` apart."""
+        return Table({cls.gain: Num(), **RANGE_KEYS, "mode": Choice(*MODES), "tau": Num()})
+
+    def to_dict(self) -> dict:
+        gain = {self.gain: getattr(self, self.gain)} if self.mode == "continuous" else {}
+        return {"type": self.name, **gain, **self._range_dict(), "mode": self.mode, **self._tau_dict()}
+
+    @classmethod
+    def from_dict(cls, d: dict):
+        return cls(d.get(cls.gain), d.get("c_min"), d.get("c_max"), d.get("mode", "continuous"), d.get("tau", 0.0),
+                   soft=d.get("soft"), hard=d.get("hard"))
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}({self.gain}={getattr(self, self.gain):g}, {self._range_repr()}, "
+                f"mode={self.mode!r}, tau={self.tau:g})")
+
+
+class Skyhook(_SingleHook):
     """Semi-active skyhook (Karnopp 1974): a damper to the sky on the body.
 
     Parameters
@@ -215,6 +239,7 @@ class Skyhook(_Hook):
     """
 
     name = "skyhook"
+    gain = "c_sky"
     #: to_dict keys a sweep or ``optimise`` may vary
     tunable = ("c_sky", "c_min", "c_max", "tau")
 
@@ -227,25 +252,8 @@ class Skyhook(_Hook):
     def _gains(self):
         return (self.c_sky, 0.0) if self.mode == "continuous" else (1.0, 0.0)
 
-    @staticmethod
-    def schema():
-        """The checker of this law's table in input files (:mod:`quartercar.inputs`), ``type`` apart."""
-        return Table({"c_sky": Num(), **RANGE_KEYS, "mode": Choice(*MODES), "tau": Num()})
 
-    def to_dict(self) -> dict:
-        gain = {"c_sky": self.c_sky} if self.mode == "continuous" else {}
-        return {"type": "skyhook", **gain, **self._range_dict(), "mode": self.mode, **self._tau_dict()}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "Skyhook":
-        return cls(d.get("c_sky"), d.get("c_min"), d.get("c_max"), d.get("mode", "continuous"), d.get("tau", 0.0),
-                   soft=d.get("soft"), hard=d.get("hard"))
-
-    def __repr__(self) -> str:
-        return f"Skyhook(c_sky={self.c_sky:g}, {self._range_repr()}, mode={self.mode!r}, tau={self.tau:g})"
-
-
-class Groundhook(_Hook):
+class Groundhook(_SingleHook):
     """Semi-active groundhook: a damper to the ground on the wheel.
 
     Parameters
@@ -258,6 +266,7 @@ class Groundhook(_Hook):
     """
 
     name = "groundhook"
+    gain = "c_gnd"
     #: to_dict keys a sweep or ``optimise`` may vary
     tunable = ("c_gnd", "c_min", "c_max", "tau")
 
@@ -270,22 +279,6 @@ class Groundhook(_Hook):
     def _gains(self):
         return (0.0, -self.c_gnd) if self.mode == "continuous" else (0.0, -1.0)
 
-    @staticmethod
-    def schema():
-        """The checker of this law's table in input files (:mod:`quartercar.inputs`), ``type`` apart."""
-        return Table({"c_gnd": Num(), **RANGE_KEYS, "mode": Choice(*MODES), "tau": Num()})
-
-    def to_dict(self) -> dict:
-        gain = {"c_gnd": self.c_gnd} if self.mode == "continuous" else {}
-        return {"type": "groundhook", **gain, **self._range_dict(), "mode": self.mode, **self._tau_dict()}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "Groundhook":
-        return cls(d.get("c_gnd"), d.get("c_min"), d.get("c_max"), d.get("mode", "continuous"), d.get("tau", 0.0),
-                   soft=d.get("soft"), hard=d.get("hard"))
-
-    def __repr__(self) -> str:
-        return f"Groundhook(c_gnd={self.c_gnd:g}, {self._range_repr()}, mode={self.mode!r}, tau={self.tau:g})"
 
 
 class HybridHook(_Hook):

@@ -17,7 +17,7 @@ import os
 from pathlib import Path
 
 from ..errors import InputError
-from ..inputs import CAR_FIELDS, CAR_SCHEMA, Any_, Bool, Either, Int, List, Map, Num, SchemaError, Str, Table, check, \
+from ..inputs import CAR_SCHEMA, Any_, Bool, Either, Int, List, Map, Num, SchemaError, Str, Table, check, \
     fail, read_toml, simulation_schema
 
 #: largest spec file read, bytes (a spec is a few hundred)
