@@ -15,15 +15,20 @@ Kind 4 (``KIND_CLIPPED``: continuous skyhook, groundhook, hybrid)::
 The median is the wanted force clipped to what a damper of coefficient
 ``c_min <= c <= c_max`` can make: it equals ``c_min v`` wherever ``w v <= 0``.
 It is continuous with kinks where the ratio ``r = w / v`` crosses ``c_min``
-or ``c_max`` and on ``v = 0`` (where ``r`` jumps between -inf and inf), so the
-switching variable is ``atan(r / c_ref)`` (bounded across ``v = 0``; ``c_ref =
-c_max`` keeps the edges ``atan(c_min / c_ref)``, ``atan(c_max / c_ref)`` apart in
-floating point): three segments (``c_min v``, ``w``, ``c_max v``), located as the
-piecewise law's band edges. The force is the median in every segment, so the
-segments only place the kinks at step ends: crossing ``v = 0`` jumps from the
-first segment to the last through the middle one in zero time (the
-integrator moves one segment at a time), and a middle-segment formula ``w``
-there would throw the velocity back across zero.
+or ``c_max`` and on ``v = 0`` (where ``r`` jumps between -inf and inf). Three
+segments: 0 where ``r < c_min`` (``f = c_min v``, ``c_cmd = c_min``), 1 where
+``c_min <= r < c_max`` (``f = w``, ``c_cmd = w / v``), 2 where ``r >= c_max``
+(``f = c_max v``, ``c_cmd = c_max``). A step is taken with its segment's own
+formula (smooth, extended past the edges), so no step contains a kink. The
+edges are the zeros of ``g_min = v (w - c_min v)`` and ``g_max = v (w - c_max
+v)`` (N m/s, :func:`edge_values`), which are smooth where ``r`` jumps: segment
+0 is ``g_min < 0``, 2 is ``g_max > 0``, 1 between; a step may cross one of the
+lines ``v = 0``, ``w = c_min v``, ``w = c_max v`` only (:func:`crosses_one_line`). Both vanish on ``v = 0``,
+where the run goes from segment 2 to segment 0 or back (``w v`` changes sign)
+without passing through 1; :func:`next_segment` decides the entered segment
+from the state just past the located crossing, and the force ``c v`` is 0
+there on both sides. ``atan(r / c_ref)`` (bounded across ``v = 0``; ``c_ref =
+c_max``) is the switching variable that places a state in its segment.
 
 Kinds 5, 6 (``KIND_SKY_ONOFF``, ``KIND_GND_ONOFF``), two segments of the
 switching variable ``s = x_s'`` (skyhook) or ``s = -x_u'`` (groundhook)::
@@ -148,6 +153,56 @@ def segment_of(kind, p, s):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _clipped_gaps(p, xsd, xud):
+    """Kind 4: ``(v (w - c_min v), v (w - c_max v))`` (N m/s), the segment edges' functions."""
+    v = xsd - xud
+    w = _pv(p, 0) * xsd + _pv(p, 1) * xud
+    return v * (w - _pv(p, 2) * v), v * (w - _pv(p, 3) * v)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def edge_values(p, seg, y):
+    """Kind 4: ``(g_lo, g_hi)``, the state leaves segment ``seg`` down if ``g_lo < 0``,
+    up if ``g_hi > 0`` (smooth across ``v = 0``, unlike the switching variable)."""
+    gmin, gmax = _clipped_gaps(p, y[1], y[3])
+    if seg == 0:
+        return 1.0, gmin
+    if seg == 1:
+        return gmin, gmax
+    return gmax, -1.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def next_segment(p, seg, down, y):
+    """Kind 4: segment entered on leaving ``seg`` (``down``: by its lower edge) at the state
+    ``y`` just past the edge: from 2 down to 0 where ``v`` changed sign (``g_min < 0``),
+    else to 1; from 0 up to 2 where ``v`` changed sign (``g_max > 0``), else to 1."""
+    gmin, gmax = _clipped_gaps(p, y[1], y[3])
+    if down:
+        return 0 if seg == 1 or gmin < 0.0 else 1
+    return 2 if seg == 1 or gmax > 0.0 else 1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def crosses_one_line(p, y0, y1):
+    """Kind 4: False if more than one of ``v``, ``w - c_min v``, ``w - c_max v`` changes sign
+    from ``y0`` to ``y1``. Each segment edge is a ray of one of these lines through the origin
+    of the ``(v, w)`` plane; a step that passes near the origin (from one wedge of a segment to
+    the opposite one, where ``g_min``, ``g_max`` keep their signs) crosses several and is
+    rejected and shortened until it crosses one edge, which is then located."""
+    v0 = y0[1] - y0[3]
+    v1 = y1[1] - y1[3]
+    w0 = _pv(p, 0) * y0[1] + _pv(p, 1) * y0[3]
+    w1 = _pv(p, 0) * y1[1] + _pv(p, 1) * y1[3]
+    n = 1 if v0 * v1 < 0.0 else 0
+    if (w0 - _pv(p, 2) * v0) * (w1 - _pv(p, 2) * v1) < 0.0:
+        n += 1
+    if (w0 - _pv(p, 3) * v0) * (w1 - _pv(p, 3) * v1) < 0.0:
+        n += 1
+    return n <= 1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def switch_var(kind, p, y):
     """Switching variable: ``atan(w / (c_ref v))`` (kind 4), the on-off surface's (m/s), else 0."""
     if kind == KIND_CLIPPED:
@@ -208,23 +263,15 @@ def slide_step_ok(kind, y0, y1):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _clip_coef(w, v, cmin, cmax):
-    """``clip(w / v, c_min, c_max)`` without dividing where ``w v`` is outside the range."""
-    wv = w * v
-    vv = v * v
-    if wv <= cmin * vv:
-        return cmin
-    if wv >= cmax * vv:
-        return cmax
-    return w / v
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _command(kind, p, seg, xsd, xud):
     """Commanded coefficient (N s/m) of the semi-active laws in segment ``seg``."""
     v = xsd - xud
-    if kind == KIND_CLIPPED:
-        return _clip_coef(p[0, 0] * xsd + p[0, 1] * xud, v, p[0, 2], p[0, 3])
+    if kind == KIND_CLIPPED:  # the segment's own formula (see the module docstring)
+        if seg == 0:
+            return p[0, 2]
+        if seg == 2:
+            return p[0, 3]
+        return (p[0, 0] * xsd + p[0, 1] * xud) / v
     on = (v > 0.0) == (seg == 1)  # seg 1: s >= 0, so s v > 0 iff v > 0 there
     return p[0, 1] if on else p[0, 0]
 
@@ -267,13 +314,8 @@ def force(kind, p, seg, xs, xsd, xu, xud, z, nz):
         return min(max(f, -p[0, 4]), p[0, 4])
     if nz > 0 and kind != KIND_ADD:  # the lagged coefficient
         return z * v
-    if kind == KIND_CLIPPED:
-        w = p[0, 0] * xsd + p[0, 1] * xud
-        lo = p[0, 2] * v
-        hi = p[0, 3] * v
-        if lo > hi:
-            lo, hi = hi, lo
-        return min(max(w, lo), hi)
+    if kind == KIND_CLIPPED and seg == 1:  # the wanted force (segments 0, 2: c_min v, c_max v)
+        return p[0, 0] * xsd + p[0, 1] * xud
     return _command(kind, p, seg, xsd, xud) * v
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 from numba import njit
 
 from . import modes as _md
-from .laws import law_can_slide, law_edges, law_eval, law_force, law_slide_force, law_switch_rate, law_switch_var
+from .laws import law_can_slide, law_edge_values, law_eval, law_force, law_slide_force, law_switch_rate
 from .lti import accelerations, tyre_force
 from .roads import road_eval
 
@@ -62,18 +62,11 @@ def rhs_call(t, ts, y, car, grav, kind, law, seg, road, dy):
     return rhs(t, ts, y, car, grav, kind, law, seg, road, dy)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _edge_distances(s, lo, hi):
-    """``(s - lo, s - hi)``; the upper edge belongs to the next segment, so ``s = hi`` counts as past it."""
-    return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
-
-
 @njit(cache=True, error_model="numpy")
 def _event_values(t, ts, y, car, grav, kind, law, seg, road, work):
     """Signed distances to leaving ``seg``: leave down if ``g_lo < 0``, up if ``g_hi > 0``."""
     if seg >= 0:
-        lo, hi = law_edges(kind, law, seg)
-        return _edge_distances(law_switch_var(kind, law, y), lo, hi)
+        return law_edge_values(kind, law, seg, y)
     j = -seg - 1
     f, tyre, _ = rhs_call(t, ts, y, car, grav, kind, law, seg, road, work)
     fa = fb = 0.0

@@ -32,15 +32,17 @@ import numpy as np
 from numba import njit
 
 from . import modes as _md
-from .flow import _edge_distances, _event_values, _settle_segment, rhs, rhs_call
+from .flow import _event_values, _settle_segment, rhs, rhs_call
 from .folding import METRIC_NAMES as METRIC_NAMES  # the metric rows, read through this module
 from .folding import N_METRIC, emit_affine, fold_quantities, project_affine, write_metrics
 from .laws import (
     law_affine,
+    law_edge_values,
     law_edges,
+    law_next_segment,
     law_nseg,
     law_segment_of,
-    law_slide_step_ok,
+    law_step_ok,
     law_switch_rate,
     law_switch_var,
 )
@@ -402,7 +404,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_T] = t
             info[INFO_COMPONENT] = bad
             return
-        if seg < 0 and not law_slide_step_ok(kind, y, y1):  # a sliding mode that cannot last this long: reject
+        if not law_step_ok(kind, law, seg, y, y1):  # e.g. a sliding mode that cannot last this long: reject
             err = max(err, 32.0)
         if adaptive and err > 1.0:  # reject
             info[INFO_REJECTED] += 1
@@ -432,10 +434,9 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
 
         # did the switching variable leave the segment during the step?
         if nseg > 1 and not located:
-            if seg >= 0:  # the common case, inline: compare the switching variable with the edges
-                lo, hi = law_edges(kind, law, seg)
-                g0lo, g0hi = _edge_distances(law_switch_var(kind, law, y), lo, hi)
-                glo, ghi = _edge_distances(law_switch_var(kind, law, y1), lo, hi)
+            if seg >= 0:  # the common case, inline: the distances to the segment's edges
+                g0lo, g0hi = law_edge_values(kind, law, seg, y)
+                glo, ghi = law_edge_values(kind, law, seg, y1)
             else:
                 g0lo, g0hi = _event_values(t, ts, y, car, grav, kind, law, seg, road, work)
                 glo, ghi = _event_values(t1, ts, y1, car, grav, kind, law, seg, road, work)
@@ -454,9 +455,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                     for _it in range(80):
                         theta = b_ - fb * (b_ - a_) / (fb - fa)
                         _dense(theta, y, r2, r3, r4, r5, yt)
-                        if seg >= 0:  # inline with the edges lo, hi of the test above (a call
-                            # costs the atomic reference counts of its five array arguments)
-                            gl, gh = _edge_distances(law_switch_var(kind, law, yt), lo, hi)
+                        if seg >= 0:  # inline (a call costs the atomic reference counts of its array arguments)
+                            gl, gh = law_edge_values(kind, law, seg, yt)
                         else:
                             gl, gh = _event_values(t + theta * h_step, ts, yt, car, grav, kind, law, seg, road, work)
                         fm = sgn * (gl if down else gh)
@@ -466,7 +466,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                     theta = b_
                 if seg >= 0:
                     edge_next = seg - 1 if down else seg
-                    seg_next = seg - 1 if down else seg + 1
+                    _dense(theta, y, r2, r3, r4, r5, yt)  # the state just past the edge
+                    seg_next = law_next_segment(kind, law, seg, down, yt)
                 else:
                     edge_next = -seg - 1
                     seg_next = edge_next if down else edge_next + 1

@@ -152,6 +152,18 @@ def law_slide_step_ok(kind, y0, y1):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def law_step_ok(kind, p, seg, y0, y1):
+    """False if a step from ``y0`` to ``y1`` in segment ``seg`` must be shortened: a sliding
+    mode (:func:`law_slide_step_ok`), or kind 4 crossing two edges (see
+    :func:`.controlled.crosses_one_line`)."""
+    if seg < 0:
+        return law_slide_step_ok(kind, y0, y1)
+    if has_state(p) and kind == _ctl.KIND_CLIPPED:
+        return _ctl.crosses_one_line(p, y0, y1)
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def law_edges(kind, p, seg):
     """Lower and upper edge of segment ``seg`` in the switching variable."""
     if has_state(p) and kind != KIND_SEGMENTS:
@@ -161,6 +173,28 @@ def law_edges(kind, p, seg):
     lo = -np.inf if seg == 0 else q[2 + seg - 1]
     hi = np.inf if seg == n - 1 else q[2 + seg]
     return lo, hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def law_edge_values(kind, p, seg, y):
+    """``(g_lo, g_hi)``: the state ``y`` has left segment ``seg`` down if ``g_lo < 0``, up if
+    ``g_hi > 0``; the switching variable's distances to the edges, ``s = hi`` counting as
+    past (the upper edge belongs to the next segment), or kind 4's own (smooth) functions."""
+    if has_state(p) and kind == _ctl.KIND_CLIPPED:
+        return _ctl.edge_values(p, seg, y)
+    lo, hi = law_edges(kind, p, seg)
+    s = law_switch_var(kind, p, y)
+    return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def law_next_segment(kind, p, seg, down, y):
+    """Segment entered on leaving ``seg`` (``down``: by its lower edge), ``y`` the state just
+    past the edge: the neighbour, except where kind 4 crosses ``v = 0`` (see
+    :func:`.controlled.next_segment`)."""
+    if has_state(p) and kind == _ctl.KIND_CLIPPED:
+        return _ctl.next_segment(p, seg, down, y)
+    return seg - 1 if down else seg + 1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
