@@ -189,6 +189,74 @@ def test_continuous_laws_against_solve_ivp(car, name, law, wanted, tau):
     assert np.all(r.damper_force * r.damper_vel >= 0.0)
 
 
+def _kink_reference(car, wanted, t_eval, rtol=1e-12):
+    """States of the continuous clipped law with every kink located: one smooth piece per
+    region (0: ``c_min v``, 1: the wanted force, 2: ``c_max v``), solve_ivp's event finder on
+    the lines ``v = 0``, ``w = c_min v``, ``w = c_max v``, the region after an event read from
+    the state just past it. Returns the states and the kinks crossed per line."""
+    ms, mu, ks, kt, ct = car.as_array()
+
+    def region(y):
+        v = y[1] - y[3]
+        w = wanted(y)
+        return 0 if w * v < C_MIN * v * v else (2 if w * v >= C_MAX * v * v else 1)
+
+    def rhs(t, y, k):
+        xr, xrd = cosine_bump_road(BUMP, t)
+        v = y[1] - y[3]
+        f = (C_MIN * v, wanted(y), C_MAX * v)[k]
+        tyre = kt * (xr - y[2]) + ct * (xrd - y[3])
+        return [y[1], (-ks * (y[0] - y[2]) - f) / ms, y[3], (ks * (y[0] - y[2]) + tyre + f) / mu]
+
+    lines = [lambda t, y, k: y[1] - y[3], lambda t, y, k: wanted(y) - C_MIN * (y[1] - y[3]),
+             lambda t, y, k: wanted(y) - C_MAX * (y[1] - y[3])]
+    for ev in lines:
+        ev.terminal = True
+    out = np.full((4, t_eval.size), np.nan)
+    y = np.zeros(4)
+    t, k, kinks = 0.0, 0, [0, 0, 0]
+    for t_stop in (BUMP[0], BUMP[1], float(t_eval[-1])):
+        while t < t_stop:
+            # at rest (before the bump) all lines are 0: no events until the state has left them
+            at_rest = not np.any(y)
+            sol = solve_ivp(rhs, (t, min(t + 1e-9, t_stop) if at_rest and t >= BUMP[0] else t_stop), y,
+                            method="DOP853", rtol=rtol, atol=rtol * 1e-3, dense_output=True,
+                            events=None if at_rest else lines, args=(k,))
+            t_new = float(sol.t[-1])
+            sel = (t_eval >= t) & ((t_eval <= t_new) if t_new >= t_eval[-1] else (t_eval < t_new))
+            if sel.any():
+                out[:, sel] = sol.sol(t_eval[sel])
+            if sol.status == 1:  # a kink: continue 1 ns past it (the force is continuous there)
+                t_new += 1e-9
+                kinks[[i for i, te in enumerate(sol.t_events) if te.size][0]] += 1
+            y = sol.sol(t_new)
+            k_new = region(y)
+            assert sol.status == 0 or k_new != k, "reference: an event without a change of region"
+            k, t = k_new, t_new
+    return out, kinks
+
+
+@pytest.mark.parametrize("name,law,wanted,tau", CONTINUOUS[:3], ids=[c[0] for c in CONTINUOUS[:3]])
+def test_clipped_kinks_against_located_reference(car, name, law, wanted, tau):
+    """Each step of the continuous laws uses its segment's formula and ends on every kink
+    (the segment edges, with ``v = 0`` between the outer segments): the states agree with a
+    reference that locates each kink itself (2.4e-10, 8.8e-11, 1.7e-10 reached)."""
+    r = _kernel(car, law)
+    ref, kinks = _kink_reference(car, wanted, r.t)
+    assert sum(kinks) >= 10 and min(kinks) >= 1, kinks  # the test exercises each kind of kink
+    err = _rel_err(_states(r), ref)
+    assert err < 5e-10, err
+    assert np.all(r.damper_force * r.damper_vel >= 0.0)
+
+
+def test_clipped_skyhook_few_rejected_steps(car):
+    """Kinks cost few rejected steps: no step contains one."""
+    # 10 s paper bump at the default tolerances: 188 rejected of 2684 attempts (the
+    # polynomial law: 37 of 1567); with the median in every segment 440 of 3165
+    res = qc.simulate(car, dampers.Skyhook(2500.0, C_MIN, C_MAX), qc.roads.paper_bump(), 10.0)
+    assert res.stats["rejected_steps"] <= 230, res.stats
+
+
 ONOFF = [
     ("skyhook", dampers.Skyhook(None, C_MIN, C_MAX, mode="on-off"), SKY, 0.0),
     ("groundhook", dampers.Groundhook(None, C_MIN, C_MAX, mode="on-off"), GND, 0.0),
