@@ -228,7 +228,7 @@ def _kink_reference(car, wanted, t_eval, rtol=1e-12):
                 out[:, sel] = sol.sol(t_eval[sel])
             if sol.status == 1:  # a kink: continue 1 ns past it (the force is continuous there)
                 t_new += 1e-9
-                kinks[[i for i, te in enumerate(sol.t_events) if te.size][0]] += 1
+                kinks[next(i for i, te in enumerate(sol.t_events) if te.size)] += 1
             y = sol.sol(t_new)
             k_new = region(y)
             assert sol.status == 0 or k_new != k, "reference: an event without a change of region"

@@ -22,12 +22,12 @@ segments: 0 where ``r < c_min`` (``f = c_min v``, ``c_cmd = c_min``), 1 where
 formula (smooth, extended past the edges), so no step contains a kink. The
 edges are the zeros of ``g_min = v (w - c_min v)`` and ``g_max = v (w - c_max
 v)`` (N m/s, :func:`edge_values`), which are smooth where ``r`` jumps: segment
-0 is ``g_min < 0``, 2 is ``g_max > 0``, 1 between; a step may cross one of the
-lines ``v = 0``, ``w = c_min v``, ``w = c_max v`` only (:func:`crosses_one_line`). Both vanish on ``v = 0``,
+0 is ``g_min < 0``, 2 is ``g_max > 0``, 1 between. Both vanish on ``v = 0``,
 where the run goes from segment 2 to segment 0 or back (``w v`` changes sign)
 without passing through 1; :func:`next_segment` decides the entered segment
 from the state just past the located crossing, and the force ``c v`` is 0
-there on both sides. ``atan(r / c_ref)`` (bounded across ``v = 0``; ``c_ref =
+there on both sides. A step may cross only one of the lines ``v = 0``, ``w =
+c_min v``, ``w = c_max v`` (:func:`crosses_one_line`). ``atan(r / c_ref)`` (bounded across ``v = 0``; ``c_ref =
 c_max``) is the switching variable that places a state in its segment.
 
 Kinds 5, 6 (``KIND_SKY_ONOFF``, ``KIND_GND_ONOFF``), two segments of the
@@ -186,10 +186,13 @@ def next_segment(p, seg, down, y):
 @njit(cache=True, error_model="numpy", inline="always")
 def crosses_one_line(p, y0, y1):
     """Kind 4: False if more than one of ``v``, ``w - c_min v``, ``w - c_max v`` changes sign
-    from ``y0`` to ``y1``. Each segment edge is a ray of one of these lines through the origin
-    of the ``(v, w)`` plane; a step that passes near the origin (from one wedge of a segment to
-    the opposite one, where ``g_min``, ``g_max`` keep their signs) crosses several and is
-    rejected and shortened until it crosses one edge, which is then located."""
+    from ``y0`` to ``y1``, unless the step went through the origin of the ``(v, w)`` plane.
+
+    Each segment edge is a ray of one of these lines through the origin; a step that passes
+    near it (from one wedge of a segment to the opposite one, where ``g_min``, ``g_max`` keep
+    their signs) crosses several edges and is rejected and shortened until it crosses one,
+    which is then located. Through the origin (ends on opposite rays, to 1e-9 relative, as
+    where the wanted force is ``c v`` with ``c_min <= c <= c_max``) it leaves no segment."""
     v0 = y0[1] - y0[3]
     v1 = y1[1] - y1[3]
     w0 = _pv(p, 0) * y0[1] + _pv(p, 1) * y0[3]
@@ -199,7 +202,7 @@ def crosses_one_line(p, y0, y1):
         n += 1
     if (w0 - _pv(p, 3) * v0) * (w1 - _pv(p, 3) * v1) < 0.0:
         n += 1
-    return n <= 1
+    return n <= 1 or abs(v0 * w1 - w0 * v1) <= 1e-9 * (abs(v0 * w1) + abs(w0 * v1))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
