@@ -104,6 +104,14 @@ def _first_sample(tmin, strict, n_sub, hs, dt_out):
         j += 1
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _turning(va, dva, vb, dvb, h, lo, hi):
+    """True if ``v'`` changes sign between two samples ``(v, v')`` ``h`` apart near enough an edge
+    that the turning point between them may reach it."""
+    return (dva > 0.0 and dvb <= 0.0 and hi - max(va, vb) < h * max(dva, -dvb)) or \
+        (dva < 0.0 and dvb >= 0.0 and min(va, vb) - lo < h * max(-dva, dvb))
+
+
 @njit(cache=True, error_model="numpy")
 def _taylor(a, work, tau, alpha):
     """``work[k, :4] = (tau A)^k e / k!`` for ``k = 1..m`` from ``e = work[0, :4]``; returns ``m``."""
@@ -323,7 +331,57 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
     m = 0
     kq = j // n_sub  # sample j = kq n_sub + sub, kept as counters (no division per sample)
     sub = j - kq * n_sub
+    flat = n_ph == 0 and n_sub == 1
     while True:
+        if flat and ja == j - 1 and not have_next:
+            # flat road, one sample a grid point: the general step below, for pairs of samples that
+            # cross nothing, without its per-sample branches (the same operations, so the same bits)
+            while j + 1 < j_end:
+                tb = kq * dt_out
+                h = tb - ta
+                eb0 = (p00 * ea0 + p01 * ea1) + (p02 * ea2 + p03 * ea3)
+                eb1 = (p10 * ea0 + p11 * ea1) + (p12 * ea2 + p13 * ea3)
+                eb2 = (p20 * ea0 + p21 * ea1) + (p22 * ea2 + p23 * ea3)
+                eb3 = (p30 * ea0 + p31 * ea1) + (p32 * ea2 + p33 * ea3)
+                vb = eb1 - eb3
+                dvb = (r0 * eb0 + r1 * eb1) + (r2 * eb2 + r3 * eb3) + 0.0
+                if not (h > 0.0 and lo <= vb < hi) or _turning(va, dva, vb, dvb, h, lo, hi):
+                    break
+                tc = (kq + 1) * dt_out
+                hc = tc - tb
+                ec0 = (s00 * ea0 + s01 * ea1) + (s02 * ea2 + s03 * ea3)
+                ec1 = (s10 * ea0 + s11 * ea1) + (s12 * ea2 + s13 * ea3)
+                ec2 = (s20 * ea0 + s21 * ea1) + (s22 * ea2 + s23 * ea3)
+                ec3 = (s30 * ea0 + s31 * ea1) + (s32 * ea2 + s33 * ea3)
+                vc = ec1 - ec3
+                dvc = (r0 * ec0 + r1 * ec1) + (r2 * ec2 + r3 * ec3) + 0.0
+                if not (hc > 0.0 and lo <= vc < hi) or _turning(vb, dvb, vc, dvc, hc, lo, hi):
+                    break  # the general step redoes both samples from ea
+                yb0, yb1, yb2, yb3 = eb0 + yeq0, eb1, eb2 + xu_eq, eb3
+                k = kq
+                for _s in range(2):
+                    if k_out <= k < n_out:
+                        tg = k * dt_out
+                        dd = yb0 - yb2
+                        f = c0 + c1 * vb
+                        tyre = tyre_force(car, x0, 0.0, yb2, yb3)
+                        acc_s, acc_u = accelerations(car, grav, dd, tyre, f)
+                        if out is not None:
+                            if k >= k_store:
+                                write_row(out, k - k_store, tg, x0, (yb0, yb1, yb2, yb3), acc_s, acc_u, f, tyre)
+                        if metrics_out is not None and w0 <= tg <= w1:
+                            fold_quantities(fold, acc_s, yb0, dd, acc_u, tyre, f, vb)
+                            n_pts += 1.0
+                        k_out = k + 1
+                    yb0, yb1, yb2, yb3, vb = ec0 + yeq0, ec1, ec2 + xu_eq, ec3, vc
+                    k += 1
+                ea0, ea1, ea2, ea3 = ec0, ec1, ec2, ec3
+                va = vc
+                dva = dvc
+                ta = tc
+                ja = j + 1
+                j += 2
+                kq += 2
         final = j >= j_end
         tb = t_x if final else kq * dt_out + sub * hs
         h = tb - ta
@@ -391,8 +449,7 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
                 direction = 1
             elif vb < lo:
                 direction = -1
-            elif (dva > 0.0 and dvb <= 0.0 and hi - max(va, vb) < h * max(dva, -dvb)) or \
-                    (dva < 0.0 and dvb >= 0.0 and min(va, vb) - lo < h * max(-dva, dvb)):
+            elif _turning(va, dva, vb, dvb, h, lo, hi):
                 # a turning point inside that may reach the edge: find it and look
                 up = dva > 0.0
                 if not have_series:
