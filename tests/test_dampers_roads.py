@@ -146,3 +146,17 @@ def test_batch_mixing_memoryless_and_hysteretic_laws():
         for col in b.metrics.columns:
             assert b.metrics[col].iloc[i] == pytest.approx(m[col], rel=1e-9, abs=1e-12), (i, col)
         assert np.array_equal(b.result(i).damper_force, ref.damper_force[400:]), i
+
+
+def test_memoryless_kernel_spec_is_a_new_array_each_call():
+    # the packed parameters are built once per law: a caller that overwrites a column (a sweep's
+    # variant) must not change the law or what the next call returns
+    law = qc.dampers.Piecewise.paper(643.0)
+    kind, first = law.kernel_spec()
+    bp, v0, c = law.segments()
+    expected = np.concatenate([[c.shape[0], c.shape[1] - 1], bp, np.column_stack([v0, c]).ravel()])
+    np.testing.assert_array_equal(first, expected)
+    first[:] = -1.0
+    _, second = law.kernel_spec()
+    np.testing.assert_array_equal(second, expected)
+    assert second is not first

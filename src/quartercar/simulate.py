@@ -112,6 +112,9 @@ class SolverOptions:
                 int(self.max_steps), bool(self.exact_linear))
 
 
+_DEFAULT_SOLVER = SolverOptions()  # frozen: one instance serves every run without options
+
+
 def _column(name: str, doc: str) -> property:
     row = RESULT_NAMES.index(name)
 
@@ -513,7 +516,7 @@ def simulate(
         raise InputError("The parameter 'damper' must be a damper law from quartercar.dampers.")
     if not isinstance(road, Road):
         raise InputError("The parameter 'road' must be a Road from quartercar.roads.")
-    solver = solver or SolverOptions()
+    solver = solver or _DEFAULT_SOLVER
     if output not in ("grid", "final"):
         raise InputError(f"The parameter 'output' must be 'grid' or 'final' (got {output!r}).")
     first_stored = 0  # grid points before it are not kept

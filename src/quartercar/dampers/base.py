@@ -96,11 +96,14 @@ class MemorylessDamper(Damper):
         return self.force(v)
 
     def kernel_spec(self) -> tuple[int, np.ndarray]:
-        """Pack as ``[n, d, b_1..b_{n-1}, (v0_i, C_i0..C_id) for each band]``."""
-        bp, v0, c = self._cached_segments()
-        n, d1 = c.shape
-        rows = np.column_stack([v0, c]).ravel()
-        return KIND_SEGMENTS, np.concatenate([[n, d1 - 1], bp, rows]).astype(float)
+        """Pack as ``[n, d, b_1..b_{n-1}, (v0_i, C_i0..C_id) for each band]`` (a new array each call)."""
+        packed = self.__dict__.get("_spec_cache")  # laws are not changed after construction: pack once
+        if packed is None:
+            bp, v0, c = self._cached_segments()
+            n, d1 = c.shape
+            rows = np.column_stack([v0, c]).ravel()
+            packed = self.__dict__["_spec_cache"] = np.concatenate([[n, d1 - 1], bp, rows]).astype(float)
+        return KIND_SEGMENTS, packed.copy()
 
     def coefficient_column(self, band: int, power: int) -> int:
         """Column of ``C[band, power]`` in :meth:`kernel_spec`'s parameters."""
