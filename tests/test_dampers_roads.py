@@ -152,7 +152,7 @@ def test_memoryless_kernel_spec_is_a_new_array_each_call():
     # the packed parameters are built once per law: a caller that overwrites a column (a sweep's
     # variant) must not change the law or what the next call returns
     law = qc.dampers.Piecewise.paper(643.0)
-    kind, first = law.kernel_spec()
+    _, first = law.kernel_spec()
     bp, v0, c = law.segments()
     expected = np.concatenate([[c.shape[0], c.shape[1] - 1], bp, np.column_stack([v0, c]).ravel()])
     np.testing.assert_array_equal(first, expected)
