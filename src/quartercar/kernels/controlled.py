@@ -420,6 +420,18 @@ def _curves_edges(seg):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _clip_coef(w, v, cmin, cmax):
+    """``clip(w / v, c_min, c_max)`` without dividing where ``w v`` is outside the range."""
+    wv = w * v
+    vv = v * v
+    if wv <= cmin * vv:
+        return cmin
+    if wv >= cmax * vv:
+        return cmax
+    return w / v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _curves_switch_var(p, y):
     """Kind 10: ``atan((w - F_soft) / (F_hard - F_soft))``, no division (``F_hard - F_soft`` has the sign of v)."""
     v = y[1] - y[3]
