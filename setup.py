@@ -37,7 +37,7 @@ class BuildPyPrecompiled(build_py):
               file=sys.stderr, flush=True)
         proc = subprocess.Popen([sys.executable, "-m", "quartercar.precompile"], env=env, stderr=subprocess.PIPE,
                                 text=True, bufsize=1)
-        step = ["starting"]
+        step = ["the kernels"]
         lines = []
         with _terminal() as tty:
             def read():  # the step precompile() is at, from its progress lines
