@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import hybrid_reference
+from conftest import cosine_bump_road, hybrid_reference
+from scipy.integrate import solve_ivp
 
 import quartercar as qc
 from quartercar import dampers
