@@ -15,7 +15,7 @@ _REPORT = """
 import json
 from quartercar.kernels import dyno as kd, integrator as ki, roads as kr
 print(json.dumps({d.__name__: sorted(map(str, d.signatures))
-                  for d in (ki.integrate_one, ki.integrate_batch, kr.road_eval_many, kd.drive)}))
+                  for d in (ki.integrate, ki.integrate_batch, kr.road_eval_many, kd.drive)}))
 """
 
 # every law kind, every road kind, both initial states, gravity, the fixed-step
@@ -66,9 +66,6 @@ def test_precompile_covers_the_public_api():
     for name, sigs in used.items():
         assert sigs, f"the workload did not reach {name}"
         assert sigs <= made[name], f"{name}: not precompiled: {sorted(sigs - made[name])}"
-        # one signature per parameter layout, the mode a run-time flag: each further one
-        # adds a whole integrator to the install-time compilation (there were 4)
-        assert len(sigs) <= 2, f"{name}: {len(sigs)} compiled signatures: {sorted(sigs)}"
 
 
 def _installed_files() -> list | None:
@@ -88,11 +85,12 @@ def test_installed_package_ships_the_compiled_kernels():
     if files is None:
         pytest.skip("quartercar is imported from a source tree, not from an installed wheel")
     names = {Path(str(f)).name for f in files if "kernels/__pycache__" in str(f).replace("\\", "/")}
-    # compiled signatures (one data file each) that the build must have shipped: per
-    # parameter layout the integrator (the callee of both entry points), the single-run
-    # and the batch entry points and the rig; the road
-    for entry, n_sigs in (("integrator.integrate-", 2), ("integrator.integrate_one-", 2),
-                          ("integrator.integrate_batch-", 2), ("roads.road_eval_many-", 1), ("dyno.drive-", 2)):
+    # compiled signatures (one data file each) that the build must have shipped: the
+    # single run in both parameter layouts and, as callees, both batch modes; the
+    # batch kernel in both modes and layouts; the road; the rig in both layouts
+    # (the first build shipped 3 and 1 of the first two: the batch part had failed)
+    for entry, n_sigs in (("integrator.integrate-", 4), ("integrator.integrate_batch-", 4),
+                          ("roads.road_eval_many-", 1), ("dyno.drive-", 2)):
         data = [n for n in names if n.startswith(entry) and n.endswith(".nbc")]
         assert len(data) >= n_sigs, f"the wheel has {len(data)} compiled signatures of {entry} (expected {n_sigs})"
         assert any(n.startswith(entry) and n.endswith(".nbi") for n in names)

@@ -190,11 +190,11 @@ def _run_blocks(args: tuple, n: int) -> None:
     The kernel releases the GIL, so the blocks run in parallel; small blocks
     balance the load (a lightly damped variant takes several times the steps of
     a well damped one). Each variant's numbers do not depend on its block or
-    thread. Ctrl-C sets every variant's abort flag (``args[-2]`` is the info
+    thread. Ctrl-C sets every variant's abort flag (``args[-1]`` is the info
     array): the running variants stop within a step, the others do not start,
     and the interrupt is raised again.
     """
-    info = args[-2]
+    info = args[-1]
     threads = min(n_threads(), n)
     if threads <= 1:
         run_interruptible(_ki.integrate_batch, args + (0, n), info)
@@ -283,13 +283,12 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
         g_acc, g_info = (acc, info) if idx is None else (np.empty((idx.size,) + acc.shape[1:]), rows(info))
         g_out = out if idx is None or not store else rows(out)
         ng = n if idx is None else idx.size
-        unused = np.empty((ng, 0, 0))  # the other mode's array (not read)
         if metrics:
-            _run_blocks(args + (unused, g_acc, g_info, False), ng)
+            _run_blocks(args + (None, g_acc, g_info), ng)
         else:
             g_acc[:] = np.nan
         if store:  # the histories: a run in the storing mode (the same steps as the metrics run)
-            _run_blocks(args + (g_out, unused, np.zeros_like(g_info) if metrics else g_info, True), ng)
+            _run_blocks(args + (g_out, None, np.zeros_like(g_info) if metrics else g_info), ng)
         if idx is not None:
             acc[idx], info[idx] = g_acc, g_info
             if store:

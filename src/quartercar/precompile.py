@@ -3,19 +3,15 @@
 ``pip install`` runs this once, while it builds the package (``setup.py``), so
 the compiled code ships inside the installed package and a user's first
 :func:`~quartercar.simulate` loads it in about half a second instead of
-compiling it. Run it yourself after an editable install, or on a machine with
-another CPU type (Numba keys its cache on the CPU and its features and then
-compiles afresh)::
+compiling it (about 36 s). Run it yourself after an editable install, or on a
+machine with another CPU type (Numba keys its cache on the CPU and its features
+and then compiles afresh)::
 
     python -m quartercar.precompile
 
-Each entry point takes its mode (storing or metrics only) as a run-time flag,
-and the single-run and the batch entry points call the same compiled
-integrator, so each entry point has one compiled signature per parameter layout
-(memoryless laws: 1-D; laws with a state or a table: 2-D, see
-:mod:`.kernels.laws`). The two layouts compile in two processes at once.
-``tests/test_precompile.py`` checks that the paper study, sweeps, frequency
-responses and the damper rig then compile nothing.
+Each call below reaches one compiled entry point with the argument types the
+public API gives it; ``tests/test_precompile.py`` checks that the paper study,
+sweeps, frequency responses and the damper rig then compile nothing.
 """
 
 from __future__ import annotations
@@ -27,27 +23,21 @@ import time
 
 import numpy as np
 
-#: the parameter layouts (:mod:`.kernels.laws`), compiled by one process each
-PARTS = ("memoryless", "stateful")
+# The entry points split in two parts of about equal compile time, run by two
+# processes at once; a last pass in one process then loads both and compiles the
+# storing batch kernels on top of them.
+PARTS = ("single", "batch-metrics")
 
 
-def _entry_points():
-    from .kernels import dyno as kdyno
-    from .kernels import integrator as ki
-    from .kernels import roads as kroads
-
-    return ki.integrate_one, ki.integrate_batch, kroads.road_eval_many, kdyno.drive  # integrate: their callee
-
-
-def precompile(part: str = "all", progress=None) -> dict[str, int]:
+def precompile(part: str = "all") -> dict[str, int]:
     """Compile (or load) every kernel entry point the public API uses.
 
     Parameters
     ----------
-    part : {"all", "memoryless", "stateful"}
-        The laws of one parameter layout, or both.
-    progress : callable, optional
-        Called with a short label before each group of entry points is compiled.
+    part : {"all", "single", "batch-metrics"}
+        ``"single"``: :func:`~quartercar.simulate`, roads and the damper rig;
+        ``"batch-metrics"``: the metrics-only batch kernels; ``"all"``: both and
+        the storing batch kernels.
 
     Returns
     -------
@@ -55,52 +45,60 @@ def precompile(part: str = "all", progress=None) -> dict[str, int]:
         Number of compiled signatures per entry point.
     """
     from . import QuarterCar, batch, dampers, dyno, roads, simulate
+    from .kernels import dyno as kdyno
+    from .kernels import integrator as ki
+    from .kernels import roads as kroads
 
     if part not in PARTS + ("all",):
         raise ValueError(f"The parameter 'part' must be one of all, {', '.join(PARTS)} (got {part!r}).")
-    say = progress or (lambda label: None)
     car = QuarterCar.paper()
     road = roads.paper_bump()
-    laws = {"memoryless": dampers.Linear(1000.0), "stateful": dampers.Maxwell([0.0, 1000.0], 1e5)}
-    for name in PARTS if part == "all" else (part,):
-        law = laws[name]
-        say(f"the integrator, {name} laws (simulate)")
+    law = dampers.Linear(1000.0)
+    hyst = dampers.Maxwell([0.0, 1000.0], 1e5)  # laws with a state or a table: 2-D parameter layout
+    if part in ("all", "single"):
+        # simulate(): the storing single-run kernel, for both parameter layouts
         simulate(car, law, road, t_end=0.5)
-        say(f"the batch kernel, {name} laws (simulate_batch, sweeps)")
-        # through run_packed, as simulate_batch does (which would also need pandas in the
-        # build environment for its frame of metrics), both modes
-        batch.run_packed(batch.pack(car, [law, law], road), 0.5, store=True)
-        say(f"the damper rig, {name} laws")
-        dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)  # the virtual damper rig, identification
-    road.displacement(np.linspace(0.0, 1.0, 5))
-    car.state_matrices(1000.0)  # the linear model's matrices (the kernels' Eq. 6-7)
-    return {d.__name__: len(d.signatures) for d in _entry_points()}
+        simulate(car, hyst, road, t_end=0.5)
+        # Road.displacement / velocity
+        road.displacement(np.linspace(0.0, 1.0, 5))
+        # the linear model's matrices (the kernels' Eq. 6-7)
+        car.state_matrices(1000.0)
+        # the virtual damper rig and the identification of hysteretic laws
+        dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
+        dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
+    # simulate_batch / sweeps: the metrics-only and the storing batch kernels, both
+    # layouts (through run_packed, as simulate_batch does, which would also need pandas
+    # in the build environment for its frame of metrics)
+    for laws in ([law, dampers.Polynomial([0.0, 1000.0])], [hyst, hyst]):
+        packed = batch.pack(car, laws, road)
+        if part in ("all", "batch-metrics"):
+            batch.run_packed(packed, 0.5)
+        if part == "all":
+            batch.run_packed(packed, 0.5, store=True, metrics=False)
+    return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
+                                                    kdyno.drive)}
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m quartercar.precompile [--jobs N]`` (default: 2 processes if there
-    are 2 cores or more); a line per step on stderr."""
+    """``python -m quartercar.precompile [--jobs N]`` (default: 2 processes if
+    there are 2 cores or more)."""
     argv = sys.argv[1:] if argv is None else argv
-    t0 = time.perf_counter()
-
-    def say(label):
-        print(f"quartercar: compiling {label} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
-
     jobs = min(2, os.cpu_count() or 1)
     if argv[:1] == ["--jobs"] and len(argv) == 2 and argv[1].isdigit():
         jobs = int(argv[1])
     elif argv[:1] == ["--part"] and len(argv) == 2:
-        precompile(argv[1], say)
+        precompile(argv[1])
         return 0
     elif argv:
         print("usage: python -m quartercar.precompile [--jobs N]", file=sys.stderr)
         return 2
+    t0 = time.perf_counter()
     if jobs > 1:
         procs = [subprocess.Popen([sys.executable, "-m", "quartercar.precompile", "--part", p]) for p in PARTS]
         for proc in procs:
             proc.wait()  # a failed part is compiled by the last pass (or raises there)
-    n = precompile("all", None if jobs > 1 else say)
-    print(f"quartercar: kernels compiled in {time.perf_counter() - t0:.0f} s ({n})", file=sys.stderr, flush=True)
+    n = precompile()
+    print(f"quartercar: kernels compiled in {time.perf_counter() - t0:.1f} s ({n})", file=sys.stderr)
     return 0
 
 

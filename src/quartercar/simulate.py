@@ -60,7 +60,6 @@ MAX_GRID_POINTS = 10**9
 #: most memory for stored time histories (one run, or a whole batch), bytes
 MAX_OUTPUT_BYTES = 2 * 1024**3
 _UNIFORM = np.empty(0)  # the kernel's t_eval of a uniform grid
-_UNUSED_METRICS = np.empty((0, 0))  # the metrics-only mode's array, not read by a storing run
 
 
 @dataclass(frozen=True)
@@ -543,8 +542,8 @@ def simulate(
     info = np.zeros(_ki.N_INFO)
     model = (car.as_array(), grav, kind, law, road.kernel_params(), road.breakpoints(), y)
     grid = (float(t_end), float(dt_out), n_out, first_stored, times)
-    args = (model, grid, solver.kernel_args(), (0.0, float(t_end)), out, _UNUSED_METRICS, info, True)
-    run_interruptible(_ki.integrate_one, args, info)
+    args = (model, grid, solver.kernel_args(), (0.0, float(t_end)), out, None, info)
+    run_interruptible(_ki.integrate, args, info)
     check_info(info)
     stats = {
         "accepted_steps": int(info[_ki.INFO_ACCEPTED]),

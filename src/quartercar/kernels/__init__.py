@@ -34,4 +34,4 @@ def is_cached() -> bool:
     """True if the integrator's compiled code is in Numba's on-disk cache (so a
     first call loads it in well under a second instead of compiling it)."""
     cache = _Path(__file__).parent / "__pycache__"
-    return any(cache.glob("integrator.integrate_one-*.nbi"))
+    return any(cache.glob("integrator.integrate-*.nbi"))

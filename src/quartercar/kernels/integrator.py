@@ -203,10 +203,11 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         and ``metrics_out = None``: write the grid points ``k >= k_store`` into ``out``.
         Metrics only: ``out = None`` and ``metrics_out`` an array (N_METRIC, 4):
         accumulate the max, min, sum of squares and (row 0 only) count of the
-        METRIC_NAMES quantities in the window. Called through :func:`integrate_one`
-        and :func:`integrate_batch`, which pass both as optional arrays, so the
-        mode is a run-time test and one compiled specialisation serves both
-        (called with a literal None, Numba would compile one per mode).
+        METRIC_NAMES quantities in the window. The mode is decided when Numba
+        compiles: one specialisation per mode, each without the other's code
+        (so neither pays for the other). Numba drops a branch only when it
+        tests an argument that is None, so each mode's code sits under a test
+        of the argument that is None in the other mode.
     info : (N_INFO,) status, failure time, failing component, step counters; a
         non-zero ``info[INFO_ABORT]`` (set from another thread) stops the run with
         STATUS_ABORTED. A state beyond the LIMIT_* bounds stops it with
@@ -603,7 +604,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def integrate_batch(model, ny, grid, tolerances, window, out, metrics_out, info, store, start, stop):
+def integrate_batch(model, ny, grid, tolerances, window, out, metrics_out, info, start, stop):
     """:func:`integrate` for variants ``start`` to ``stop - 1`` of a batch, in turn.
 
     ``model`` ``(car, grav, kind, law, road, breaks, y_init)``, ``grid`` ``(t_end,
@@ -611,9 +612,9 @@ def integrate_batch(model, ny, grid, tolerances, window, out, metrics_out, info,
     :func:`integrate` (without ``t_eval``: a batch outputs on uniform grids) with a
     leading axis of length ``N`` on every member; ``tolerances`` is shared;
     ``ny[i]`` is the state size of variant ``i`` (rows of ``y_init`` are padded);
-    ``info`` is (N, N_INFO). ``store`` selects the mode of :func:`integrate`: storing
-    into ``out`` (N, N_OUT, m), or metrics only into ``metrics_out`` (N, N_METRIC, 4);
-    the array of the other mode is not read (any shape with a leading axis N).
+    ``info`` is (N, N_INFO). The mode is that of :func:`integrate`: either ``out``
+    (N, N_OUT, m) and ``metrics_out = None`` (storing), or ``out = None`` and
+    ``metrics_out`` (N, N_METRIC, 4) (metrics only).
 
     It releases the GIL: :func:`quartercar.batch.run_packed` runs blocks of
     variants on a pool of threads.
@@ -628,12 +629,10 @@ def integrate_batch(model, ny, grid, tolerances, window, out, metrics_out, info,
             continue
         model_i = (car[i], grav[i], kind[i], law[i], road[i], breaks[i], y_init[i, : ny[i]])
         grid_i = (t_end[i], dt_out[i], n_out[i], k_store[i], uniform)
-        integrate(model_i, grid_i, tolerances, (w0[i], w1[i]), out[i] if store else None,
-                  None if store else metrics_out[i], info[i])
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def integrate_one(model, grid, tolerances, window, out, metrics_out, info, store):
-    """:func:`integrate` (its arguments) in the storing mode if ``store``, else
-    metrics only; the array of the other mode is not read (any shape)."""
-    integrate(model, grid, tolerances, window, out if store else None, None if store else metrics_out, info)
+        window_i = (w0[i], w1[i])
+        # each call under a test of the argument that is None in the other mode
+        # (Numba drops a branch only on such a test)
+        if metrics_out is not None:
+            integrate(model_i, grid_i, tolerances, window_i, None, metrics_out[i], info[i])
+        if out is not None:
+            integrate(model_i, grid_i, tolerances, window_i, out[i], None, info[i])
