@@ -213,6 +213,25 @@ def test_add_against_solve_ivp(car):
     assert np.all(r.damper_force * r.damper_vel >= 0.0)
 
 
+@pytest.mark.parametrize("law", [dampers.Skyhook(None, C_MIN, C_MAX, mode="on-off"),
+                                 dampers.Groundhook(None, C_MIN, C_MAX, mode="on-off")], ids=["skyhook", "groundhook"])
+def test_onoff_gravity_only_shifts_the_response(car, law):
+    """The on-off laws read velocities only and the car is linear otherwise, so gravity from the
+    static equilibrium shifts the displacements by the static deflection and changes nothing else.
+    The car starts at rest on the switching surface, where rounding of the equilibrium leaves
+    velocities of 1e-12 m/s whose sign changes are no sliding exit (the run used to stop with
+    the step size below 1e-14 s at t = 0.45 s)."""
+    solver = qc.SolverOptions(rtol=1e-10, atol=1e-13)
+    road = qc.roads.paper_bump()
+    with_g = qc.simulate(car, law, road, 10.0, gravity=True, initial="equilibrium", solver=solver)
+    without = qc.simulate(car, law, road, 10.0, solver=solver)
+    for q in ("body_disp", "body_vel", "wheel_disp", "wheel_vel"):
+        a, b = getattr(with_g, q), getattr(without, q)
+        if q.endswith("disp"):
+            a = a - a[0]
+        assert np.abs(a - b).max() <= 2e-8 * np.abs(b).max(), q  # 1.3e-9 skyhook, 7.6e-9 groundhook reached
+
+
 def test_onoff_skyhook_switches_located(car):
     """At each transversal switch of the reference, the kernel's force is the old side's
     formula 1e-8 s before and the new side's 1e-8 s after (grid points there, mid-run)."""

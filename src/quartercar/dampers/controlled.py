@@ -175,7 +175,6 @@ class Skyhook(_SingleHook):
         return (self.c_sky, 0.0) if self.mode == "continuous" else (1.0, 0.0)
 
 
-
 class Groundhook(_SingleHook):
     """Semi-active groundhook: a damper to the ground on the wheel.
 

@@ -96,6 +96,7 @@ KIND_ACTIVE = 8
 KIND_MR = 9
 FIRST_KIND = KIND_CLIPPED
 MR_F_REF = 1.0  # N, see kind 9 in the module docstring
+V_FLOOR = 1e-12  # m/s: a sign change of v below this is rounding (a car at rest with gravity), not an exit
 
 
 def _pv(p, i):  # pragma: no cover - replaced by the overload inside compiled code
@@ -262,7 +263,9 @@ def slide_step_ok(kind, y0, y1):
     has changed sign (the interval widens again), so such a step is rejected
     and halved until the exit is seen.
     """
-    return (y0[1] - y0[3]) * (y1[1] - y1[3]) >= 0.0
+    v0 = y0[1] - y0[3]
+    v1 = y1[1] - y1[3]
+    return v0 * v1 >= 0.0 or abs(v0) + abs(v1) <= V_FLOOR
 
 
 @njit(cache=True, error_model="numpy", inline="always")
