@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 import quartercar as qc
+
+# The CLI subprocesses run the package these tests import (the installed one, with the
+# kernels compiled at install, when the tests run against an install), not a second copy.
+PKG_PATH = str(Path(qc.__file__).resolve().parents[1])
 
 
 class CliRun:

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 import quartercar as qc
+from conftest import PKG_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "src" / "quartercar" / "scenarios" / "paper.toml"
@@ -20,7 +21,7 @@ LOOPS = ROOT / "src" / "quartercar" / "data" / "synthetic_loops_maxwell.csv"
 
 
 def run(*args, cwd: Path) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env = {**os.environ, "PYTHONPATH": PKG_PATH}
     return subprocess.run([sys.executable, "-m", "quartercar", *map(str, args)], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=120)
 

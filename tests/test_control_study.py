@@ -6,11 +6,10 @@ import math
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import drawn_png
+from conftest import PKG_PATH, drawn_png
 
 import quartercar as qc
 from quartercar import comfort
@@ -20,7 +19,6 @@ from quartercar.studies import ride as rd
 
 pytest.importorskip("control")  # the LQR controller needs python-control (the optional extra)
 
-SRC = Path(__file__).resolve().parents[1] / "src"
 
 
 @pytest.fixture(scope="module")
@@ -136,7 +134,7 @@ def test_cli_writes_the_folder(tmp_path, capsys):
 
 def test_cli_refuses_an_option_that_does_not_apply(tmp_path):
     out = tmp_path / "x"
-    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    env = {**os.environ, "PYTHONPATH": PKG_PATH}
     p = subprocess.run([sys.executable, "-m", "quartercar", "control", "--no-obstacles", "--hump-height", "0.05",
                         "--out", str(out)], capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 2

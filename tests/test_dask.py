@@ -16,6 +16,7 @@ import pytest
 
 from quartercar.errors import InputError
 from quartercar.studies import sweep as sw
+from conftest import PKG_PATH
 
 distributed = pytest.importorskip("distributed")
 
@@ -48,7 +49,7 @@ def test_dask_results_identical_to_local(tmp_path, cluster):
 
 
 def test_cli_with_scheduler(tmp_path, cluster):
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     args = [sys.executable, "-m", "quartercar", "sweep", str(ROOT / "examples" / "sweep_linear.toml"),
             "--samples", "12", "--no-progress"]
     r1 = subprocess.run(args + ["--out", str(tmp_path / "a.parquet"), "--scheduler", cluster.scheduler_address],
@@ -73,7 +74,7 @@ def _free_port() -> int:
 
 def test_unreachable_scheduler_is_a_fast_clear_error(tmp_path):
     addr = f"tcp://127.0.0.1:{_free_port()}"  # nothing listens there
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     out = tmp_path / "r.csv"
     t0 = time.monotonic()
     r = subprocess.run([sys.executable, "-m", "quartercar", "sweep", str(ROOT / "examples" / "sweep_linear.toml"),
@@ -152,7 +153,7 @@ def test_a_server_that_is_not_a_scheduler_is_refused_within_the_timeout(kind):
 
 
 def test_cli_refuses_silent_and_http_servers_in_one_line(tmp_path):
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
 
     def run(addr, out):
         t0 = time.monotonic()

@@ -18,8 +18,8 @@ import quartercar as qc
 from quartercar.errors import InputError, SimulationError
 from quartercar.kernels import integrator as ki
 from quartercar.simulate import MAX_GRID_POINTS, MAX_OUTPUT_BYTES, SimulationResult
+from conftest import PKG_PATH
 
-SRC = Path(qc.__file__).resolve().parents[1]
 PAPER = qc.QuarterCar.paper()
 
 
@@ -197,7 +197,7 @@ def test_sigint_stops_a_long_simulate_with_exit_130_and_no_output(tmp_path):
                   '[simulation]\nt_end = 1e6\ndt_out = 100.0\n'
                   '[damper]\ntype = "polynomial"\ncoefficients = [0.0, 1500.0, 0.0, 3000.0]\n')
     out = tmp_path / "run.csv"
-    env = dict(os.environ, PYTHONPATH=str(SRC))
+    env = dict(os.environ, PYTHONPATH=PKG_PATH)
     proc = subprocess.Popen([sys.executable, "-m", "quartercar", "simulate", "--scenario", str(sc), "--out",
                              str(out)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(6.0)  # past the start-up (imports, loading the cached kernel)

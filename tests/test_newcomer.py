@@ -8,6 +8,7 @@ import subprocess
 import sys
 import tomllib
 from pathlib import Path
+from conftest import PKG_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
@@ -62,7 +63,7 @@ def test_readme_examples_name_files_that_exist_or_an_earlier_example_writes():
 
 def test_paper_help_lists_the_figures_it_draws():
     r = subprocess.run([sys.executable, "-m", "quartercar", "paper", "--help"], capture_output=True, text=True,
-                       env={"PYTHONPATH": str(ROOT / "src"), "COLUMNS": "200", "PATH": ""}, timeout=120)
+                       env={"PYTHONPATH": PKG_PATH, "COLUMNS": "200", "PATH": ""}, timeout=120)
     assert r.returncode == 0, r.stderr
     text = " ".join(r.stdout.split())
     assert "Fig. 1, 3, 7, 8 and 9 (Fig. 10 with --fig10)" in text, text

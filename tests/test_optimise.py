@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import drawn_png, interrupt_chunks
+from conftest import PKG_PATH, drawn_png, interrupt_chunks
 
 import quartercar as qc
 from quartercar.errors import InputError
@@ -98,7 +98,7 @@ def test_optimise_cli_writes_optimum_pareto_and_plot(tmp_path):
     spec.write_text((ROOT / "examples" / "optimise_piecewise.toml").read_text()
                     .replace("maxiter = 40", "maxiter = 4").replace("samples = 2000", "samples = 60")
                     .replace("popsize = 10", "popsize = 3"))
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     r = subprocess.run([sys.executable, "-m", "quartercar", "optimise", str(spec), "--out", str(tmp_path / "o"),
                         "--no-progress"], capture_output=True, text=True, env=env, timeout=300)
     doc = tomllib.loads((tmp_path / "o" / "optimum.toml").read_text())
@@ -146,7 +146,7 @@ def test_optimisation_where_every_variant_fails_is_an_error_not_an_optimum(tmp_p
     spec = tmp_path / "o.toml"
     spec.write_text('[base]\nscenario = "paper"\ndamper = "linear"\n[parameters.k_t]\nmin = 1e45\nmax = 1e50\n'
                     "[optimise]\npopsize = 4\nmaxiter = 1\n")
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     r = subprocess.run([sys.executable, "-m", "quartercar", "optimise", str(spec), "--out", str(tmp_path / "o"),
                         "--no-progress"], capture_output=True, text=True, env=env, timeout=300)
     assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1 and "no variant that runs" in r.stderr
@@ -195,7 +195,7 @@ def test_an_interrupted_optimisation_leaves_no_partial_set(tmp_path, monkeypatch
 
 
 def test_optimise_out_that_is_an_input_or_a_file_is_refused(tmp_path):
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     d = tmp_path / "o"
     d.mkdir()
     spec = d / "optimum.toml"  # the spec sits where the optimum would be written

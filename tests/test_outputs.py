@@ -18,13 +18,14 @@ import pytest
 import quartercar as qc
 from quartercar import io as qio
 from quartercar.errors import InputError
+from conftest import PKG_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
 SIM = ["simulate", "--t-end", "0.3"]
 
 
 def run_cli(*args, cwd=None, timeout=300, **kw):
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env = {**os.environ, "PYTHONPATH": PKG_PATH}
     return subprocess.run([sys.executable, "-m", "quartercar", *map(str, args)], capture_output=True, text=True,
                           env=env, cwd=cwd, timeout=timeout, **kw)
 
@@ -187,7 +188,7 @@ def test_out_dash_writes_csv_to_stdout(tmp_path):
 
 @pytest.mark.parametrize("out", ["-", "run.csv"])
 def test_closed_pipe_ends_quietly(tmp_path, out):
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    env = {**os.environ, "PYTHONPATH": PKG_PATH}
     proc = subprocess.Popen([sys.executable, "-m", "quartercar", "simulate", "--t-end", "2", "--out", out],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=tmp_path)
     first = proc.stdout.readline().decode()

@@ -25,6 +25,7 @@ import quartercar as qc
 from quartercar import comfort
 from quartercar.errors import InputError
 from quartercar.studies import ride as rd
+from conftest import PKG_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
 MAXWELL = qc.dampers.from_dict({"type": "maxwell", "backbone": [124.5, 956.7, 342.7, 23.14, -77.14],
@@ -229,7 +230,7 @@ def test_cli_refusals_in_process(cli, tmp_path, args, match):
 
 
 def test_cli_bad_input_subprocess_one_line_exit_2_no_folder(tmp_path):
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     sc = tmp_path / "s.toml"
     sc.write_text('[dampers.a]\ntype = "linear"\nc = 1000.0\n')
     for args, match in ((["--road-class", "C", "--road-file", str(tmp_path / "none.csv")], "--road-class"),

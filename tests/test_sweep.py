@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import drawn_png, interrupt_chunks
+from conftest import PKG_PATH, drawn_png, interrupt_chunks
 
 import quartercar as qc
 from quartercar.batch import METRIC_COLUMNS, metrics_frame, pack, run_packed
@@ -30,7 +30,7 @@ def spec(params, samples=None, damper="linear", **sweep_tbl):
 
 
 def cli(*args, cwd=None):
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     return subprocess.run([sys.executable, "-m", "quartercar", *args], capture_output=True, text=True, env=env,
                           cwd=cwd, timeout=300)
 
@@ -333,7 +333,7 @@ def test_cli_interrupted_then_resumed(tmp_path):
     spec_path.write_text((ROOT / "examples" / "sweep_linear.toml").read_text()
                          .replace("samples = 100000", "samples = 6000").replace("chunk_size = 5000", "chunk_size = 100"))
     out = tmp_path / "r.csv"
-    env = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+    env = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
     # the child gets SIGINT's default disposition: a parent that ignores SIGINT (some test
     # runners and earlier tests leave it so) would otherwise pass SIG_IGN on, and Python
     # then installs no KeyboardInterrupt handler at all

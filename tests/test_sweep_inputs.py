@@ -14,9 +14,10 @@ import quartercar as qc
 from quartercar.errors import InputError
 from quartercar.kernels import integrator as ki
 from quartercar.studies import sweep as sw
+from conftest import PKG_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
-ENV = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+ENV = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
 EXAMPLE = ROOT / "examples" / "sweep_linear.toml"
 
 

@@ -19,9 +19,10 @@ import quartercar as qc
 from quartercar.errors import InputError
 from quartercar.studies import chunk_store as cs
 from quartercar.studies import sweep as sw
+from conftest import PKG_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
-ENV = {"PYTHONPATH": str(ROOT / "src"), "PATH": "/usr/bin:/bin"}
+ENV = {"PYTHONPATH": PKG_PATH, "PATH": "/usr/bin:/bin"}
 
 
 def spec(params, samples=None, damper="linear", simulation=None, **sweep_tbl):
