@@ -12,6 +12,7 @@ import pytest
 from scipy.integrate import solve_ivp, trapezoid
 
 import quartercar as qc
+from quartercar import metrics as M
 from quartercar.batch import metrics_frame, run_packed
 
 G = qc.vehicle.STANDARD_GRAVITY
@@ -260,6 +261,24 @@ def test_batch_metrics_agree_with_single_runs(all_run):
     air = sum(b - a for a, b in zip(lifts[::2], lifts[1::2]))
     assert m["airborne_time"] == pytest.approx(air, abs=len(lifts) * 1e-3)  # grid points of 1 ms
     assert m["liftoff_count"] == len(lifts) // 2
+
+
+def test_airborne_time_on_given_output_times(all_run):
+    """t_eval with 1 ms spacing up to the bump and 5 ms after it: each point counts the time around it,
+    so the airborne time is the located one to a few spacings (the first spacing for all was a fifth of it)."""
+    times = np.concatenate([np.arange(0.0, 0.25, 1e-3), np.linspace(0.25, 1.5, 251)])
+    r = qc.simulate(car_of(ALL), qc.dampers.Linear(C), qc.roads.cosine_bumps([BUMP]), 1.5, t_eval=times,
+                    initial="equilibrium", gravity=True, solver=TIGHT)
+    _, events = reference(ALL, C, 1.5, equilibrium(ALL, G), G)
+    lifts = [e[0] for e in events if e[1] == "contact"]
+    air = sum(b - a for a, b in zip(lifts[::2], lifts[1::2]))
+    assert min(lifts) > 0.25  # the wheel leaves the ground where the spacing is 5 ms
+    m = r.metrics()
+    assert m["airborne_time"] == pytest.approx(air, abs=len(lifts) * 5e-3)
+    assert m["liftoff_count"] == len(lifts) // 2
+    w = M.point_durations(times)
+    assert w.sum() == pytest.approx(times[-1] - times[0] + 0.5 * (1e-3 + 5e-3), rel=1e-12)
+    assert M.point_durations(all_run.t) == pytest.approx(np.full(all_run.t.size, 1e-3), rel=1e-9)
 
 
 def test_lift_off_needs_gravity():

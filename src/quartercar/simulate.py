@@ -199,7 +199,8 @@ class SimulationResult:
             report), ``peak_abs_<q>`` and ``rms_<q>`` for ``q`` in
             :data:`quartercar.metrics.QUANTITIES`, ``settling_time_body_disp`` (s); on the
             output grid in the window ``airborne_time`` (s, grid points off the ground times the
-            spacing), ``liftoff_count`` (contact to airborne between consecutive points) and
+            spacing; with ``t_eval`` each point counts half the intervals beside it),
+            ``liftoff_count`` (contact to airborne between consecutive points) and
             ``stop_contacts`` (no stop force to a stop force between consecutive points);
             with comfort ``a_w`` (m/s^2), ``vdv`` (m/s^1.75), ``mtvv`` (m/s^2),
             ``crest_factor`` (:func:`quartercar.comfort.iso2631` of the window,
@@ -223,7 +224,12 @@ class SimulationResult:
             out[f"peak_abs_{q}"] = max(hi, -lo)
             out[f"rms_{q}"] = r
         out["settling_time_body_disp"] = _metrics.settling_time(t[span], self.body_disp[span], settling_band)
-        dt = float(t[1] - t[0]) if t.size > 1 else 0.0
+        if t.size < 2:
+            dt = 0.0
+        elif self._uniform():
+            dt = float(t[1] - t[0])
+        else:  # given output times: each point stands for the time around it
+            dt = _metrics.point_durations(t)[span]
         out.update(_metrics.contact_events(dt, self.contact[span], self.stop_force[span] != 0.0))
         if not isinstance(comfort, (bool, np.bool_)):
             raise InputError(f"The parameter 'comfort' must be True or False (got {comfort!r}).")
@@ -244,13 +250,17 @@ class SimulationResult:
         out.update({k: b[k] for k in _comfort.COMFORT_METRICS if k in b})
         return out
 
+    def _uniform(self) -> bool:
+        """True where the output times are uniformly spaced (two or more of them)."""
+        dt = np.diff(self.t)
+        return bool(np.max(np.abs(dt - dt[0])) <= 1e-9 * dt[0])
+
     def _comfort_reason(self, n_samples: int, weighting: str) -> str:
         """Why the comfort metrics do not apply to a window of ``n_samples`` samples ("" if they do)."""
         t = self.t
         if t.size < 2:
             return "the run has a single output time (output='final')"
-        dt = np.diff(t)
-        if np.max(np.abs(dt - dt[0])) > 1e-9 * dt[0]:
+        if not self._uniform():
             return "the output times are not uniformly spaced"
         return _comfort.not_applicable((t.size - 1) / (t[-1] - t[0]), n_samples, weighting)
 
