@@ -25,7 +25,11 @@ def test_metrics_at_given_times(car, road):
     r = qc.simulate(car, qc.dampers.Linear(3500.0), road, 4.0, t_eval=times)
     m = r.metrics((0.5, 0.75))
     assert m["peak_body_disp"] == r.body_disp[1:4].max()
-    assert m["rms_susp_defl"] == M.rms(r.susp_defl[1:4])
+    # RMS over time: each point weighted by half the intervals beside it (0.35, 0.075, 0.7 s)
+    x = r.susp_defl[1:4]
+    w = np.array([(0.6 - 0.0) / 2, (0.7 - 0.55) / 2, (2.0 - 0.6) / 2])
+    assert m["rms_susp_defl"] == pytest.approx(np.sqrt(np.sum(w * x * x) / np.sum(w)), rel=1e-14)
+    assert m["rms_susp_defl"] != pytest.approx(M.rms(x), rel=1e-3)  # the sample RMS weighs them alike
 
 
 def _settling_loop(t, x, band):

@@ -196,7 +196,8 @@ class SimulationResult:
         -------
         dict
             ``peak_<q>`` (largest positive value, what the paper's tables
-            report), ``peak_abs_<q>`` and ``rms_<q>`` for ``q`` in
+            report), ``peak_abs_<q>`` and ``rms_<q>`` (with ``t_eval``: over time, each point
+            weighted by half the intervals beside it) for ``q`` in
             :data:`quartercar.metrics.QUANTITIES`, ``settling_time_body_disp`` (s); on the
             output grid in the window ``airborne_time`` (s, grid points off the ground times the
             spacing; with ``t_eval`` each point counts half the intervals beside it),
@@ -217,19 +218,20 @@ class SimulationResult:
         # metrics.peak / peak_abs / rms); max|x| is max(max x, -min x)
         x = self.data[[RESULT_NAMES.index(q) for q in _metrics.QUANTITIES], span]
         mx, mn = x.max(axis=1), x.min(axis=1)
-        rms = np.sqrt(np.mean(np.square(x, out=x), axis=1))  # in place: x is a copy (fancy index)
-        out = {}
-        for q, hi, lo, r in zip(_metrics.QUANTITIES, mx.tolist(), mn.tolist(), rms.tolist()):
-            out[f"peak_{q}"] = hi
-            out[f"peak_abs_{q}"] = max(hi, -lo)
-            out[f"rms_{q}"] = r
-        out["settling_time_body_disp"] = _metrics.settling_time(t[span], self.body_disp[span], settling_band)
         if t.size < 2:
             dt = 0.0
         elif self._uniform():
             dt = float(t[1] - t[0])
         else:  # given output times: each point stands for the time around it
             dt = _metrics.point_durations(t)[span]
+        np.square(x, out=x)  # in place: x is a copy (fancy index)
+        rms = np.sqrt(np.mean(x, axis=1) if np.ndim(dt) == 0 else (x @ dt) / np.sum(dt))
+        out = {}
+        for q, hi, lo, r in zip(_metrics.QUANTITIES, mx.tolist(), mn.tolist(), rms.tolist()):
+            out[f"peak_{q}"] = hi
+            out[f"peak_abs_{q}"] = max(hi, -lo)
+            out[f"rms_{q}"] = r
+        out["settling_time_body_disp"] = _metrics.settling_time(t[span], self.body_disp[span], settling_band)
         out.update(_metrics.contact_events(dt, self.contact[span], self.stop_force[span] != 0.0))
         if not isinstance(comfort, (bool, np.bool_)):
             raise InputError(f"The parameter 'comfort' must be True or False (got {comfort!r}).")
