@@ -200,19 +200,30 @@ def test_sigint_stops_a_long_simulate_with_exit_130_and_no_output(tmp_path):
     env = dict(os.environ, PYTHONPATH=PKG_PATH)
     proc = subprocess.Popen([sys.executable, "-m", "quartercar", "simulate", "--scenario", str(sc), "--out",
                              str(out)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(6.0)  # past the start-up (imports, loading the cached kernel)
-    assert proc.poll() is None, proc.communicate()
-    import selectors
+    import queue
+    import threading
 
+    lines = queue.Queue()  # stderr's lines as they come (a reader thread: no buffered line is missed)
+    threading.Thread(target=lambda: [lines.put(ln) for ln in iter(proc.stderr.readline, "")], daemon=True).start()
+
+    def next_line(timeout):
+        try:
+            return lines.get(timeout=timeout)
+        except queue.Empty:
+            return None
+
+    ready = next_line(120.0)  # the progress report: the kernel is running (2 s after it started)
+    assert ready is not None and ready.startswith("simulate: t = "), (ready, proc.poll())
+    assert float(ready.split()[3]) > 0.0, ready  # the time the kernel wrote while it runs
     t0 = time.perf_counter()
     proc.send_signal(signal.SIGINT)
-    with selectors.DefaultSelector() as sel:  # the CLI's "interrupted" line: the run has stopped
-        sel.register(proc.stderr, selectors.EVENT_READ)
-        assert sel.select(timeout=5.0), "no reaction to SIGINT within 5 s"
-    first = proc.stderr.readline()
+    first = next_line(5.0)
+    while first is not None and first.startswith("simulate: t = "):  # a report written before the signal
+        first = next_line(5.0)
+    assert first is not None, "no reaction to SIGINT within 5 s"
     stopped = time.perf_counter() - t0
-    rest, err = proc.communicate(timeout=10)
-    err = first + err
+    proc.wait(timeout=10)
+    err = ready + first + "".join(iter(lambda: next_line(1.0) or "", ""))
     assert proc.returncode == 130, err
     assert stopped < 1.0, stopped  # the interpreter's shutdown afterwards is not the run's
     assert "interrupted" in first and "Traceback" not in err
@@ -311,3 +322,31 @@ def test_static_equilibrium_solves_the_static_equations():
     xs, xu = np.linalg.solve([[ks, -ks], [-ks, ks + kt]], [-f0 - ms * g, f0 - mu * g + kt * xr0])
     y = initial_state(car, qc.dampers.Lookup([-1.0, 0.0, 1.0], [-1000.0, f0, 1000.0]), road, "equilibrium", g)
     assert np.isclose(y[0], xs, rtol=1e-12) and np.isclose(y[2], xu, rtol=1e-12)
+
+
+# --------------------------------------------------------------- progress of one long run
+def test_run_progress_reports_the_simulated_time_outside_a_terminal():
+    import io
+
+    from quartercar.kernels import integrator as ki
+    from quartercar.simulate import _RunProgress
+
+    info = np.zeros(ki.N_INFO)
+    stream = io.StringIO()  # not a terminal: plain lines
+    with _RunProgress(info, 40.0, after=0.05, every=0.05, stream=stream):
+        info[ki.INFO_NOW] = 10.0
+        time.sleep(0.3)
+    first = stream.getvalue().splitlines()[0]
+    assert first.startswith("simulate: t = 10 of 40 s (25.0 %, "), first
+    quiet = io.StringIO()
+    with _RunProgress(info, 40.0, after=5.0, stream=quiet):  # a run shorter than `after`
+        pass
+    assert quiet.getvalue() == ""
+
+
+def test_simulate_progress_is_quiet_for_a_short_run_and_checked(capfd):
+    r = qc.simulate(PAPER, qc.dampers.Linear(1500.0), qc.roads.paper_bump(), 1.0, progress=True)
+    assert r.t[-1] == 1.0 and capfd.readouterr().err == ""
+    with pytest.raises(qc.InputError, match="'progress' must be True or False"):
+        qc.simulate(PAPER, qc.dampers.Linear(1500.0), qc.roads.paper_bump(), 1.0, progress="yes")
+

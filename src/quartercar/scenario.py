@@ -50,11 +50,12 @@ class Scenario:
     solver: SolverOptions = field(default_factory=SolverOptions)
     raw: dict = field(default_factory=dict, repr=False)
 
-    def run(self, name: str | None = None):
-        """Simulate one named damper (default: the first)."""
+    def run(self, name: str | None = None, progress: bool = False):
+        """Simulate one named damper (default: the first); ``progress`` as :func:`simulate`'s."""
         name = name or next(iter(self.dampers))
         return simulate(self.car, self.dampers[name], self.road, self.t_end, dt_out=self.dt_out,
-                        initial=self.initial, gravity=self.gravity, solver=self.solver, label=name)
+                        initial=self.initial, gravity=self.gravity, solver=self.solver, label=name,
+                        progress=progress)
 
 
 def car_from_dict(spec: dict | None) -> QuarterCar:

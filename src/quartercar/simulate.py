@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 import os
 import signal
+import sys
 import threading
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -409,6 +411,48 @@ class _SigintWatcher:
 _WATCHER: _SigintWatcher | None = None
 
 
+class _RunProgress:
+    """Reports a running single-run kernel's simulated time on stderr, from a thread that
+    reads ``info[INFO_NOW]`` (the kernel writes it every step): nothing for a run that ends
+    within ``after`` s; then a tqdm bar in a terminal, elsewhere one line every ``every`` s."""
+
+    def __init__(self, info: np.ndarray, t_end: float, desc: str = "simulate", after: float = 2.0,
+                 every: float = 10.0, stream=None) -> None:
+        self.info, self.t_end, self.desc, self.after, self.every = info, t_end, desc, after, every
+        self.stream = sys.stderr if stream is None else stream
+        self.done = threading.Event()
+        self.thread = threading.Thread(target=self._report, name="quartercar-progress", daemon=True)
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.done.set()
+        self.thread.join()
+
+    def _report(self) -> None:
+        t0 = time.perf_counter()
+        if self.done.wait(self.after):
+            return
+        isatty = getattr(self.stream, "isatty", None)
+        if isatty is not None and isatty():
+            from tqdm import tqdm
+
+            fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} s simulated [{elapsed}<{remaining}]"
+            with tqdm(total=self.t_end, desc=self.desc, file=self.stream, bar_format=fmt) as bar:
+                while True:
+                    bar.update(float(self.info[_ki.INFO_NOW]) - bar.n)
+                    if self.done.wait(0.5):
+                        return
+        while True:
+            now = float(self.info[_ki.INFO_NOW])
+            print(f"{self.desc}: t = {now:.6g} of {self.t_end:.6g} s ({100.0 * now / self.t_end:.1f} %, "
+                  f"{time.perf_counter() - t0:.1f} s)", file=self.stream, flush=True)
+            if self.done.wait(self.every):
+                return
+
+
 def run_interruptible(kernel, args: tuple, info: np.ndarray) -> None:
     """Call the compiled ``kernel(*args)`` so that Ctrl-C stops it within a step.
 
@@ -477,6 +521,7 @@ def simulate(
     label: str = "",
     output: str = "grid",
     t_eval=None,
+    progress: bool = False,
 ) -> SimulationResult:
     """Simulate the quarter car (Eq. 6-7) with a damper law over a road.
 
@@ -511,6 +556,9 @@ def simulate(
         that contains it (or, on an exact linear stretch, from the exact
         solution), as the uniform grid is; the steps do not depend on it. Not
         with ``output="final"`` or a ``dt_out``.
+    progress : bool
+        Report the simulated time on stderr while a run lasts longer than 2 s (a bar in a
+        terminal, a line every 10 s elsewhere).
 
     Returns
     -------
@@ -555,7 +603,13 @@ def simulate(
     model = (car.as_array(), grav, kind, law, road.kernel_params(), road.breakpoints(), y)
     grid = (float(t_end), float(dt_out), n_out, first_stored, times)
     args = (model, grid, solver.kernel_args(), (0.0, float(t_end)), out, None, info)
-    run_interruptible(_ki.integrate, args, info)
+    if not isinstance(progress, (bool, np.bool_)):
+        raise InputError(f"The parameter 'progress' must be True or False (got {progress!r}).")
+    if progress:
+        with _RunProgress(info, float(t_end)):
+            run_interruptible(_ki.integrate, args, info)
+    else:
+        run_interruptible(_ki.integrate, args, info)
     check_info(info)
     stats = {
         "accepted_steps": int(info[_ki.INFO_ACCEPTED]),

@@ -31,6 +31,8 @@ def register(sub) -> None:
     p.add_argument("--rtol", type=float, help=f"relative tolerance ({SolverOptions.rtol:g})")
     p.add_argument("--out", default="run.csv",
                    help="output CSV; '-' writes it to standard output and the summary to stderr (%(default)s)")
+    p.add_argument("--no-progress", action="store_true",
+                   help="no report of the simulated time on stderr (shown for runs longer than 2 s)")
     p.set_defaults(func=run)
 
 
@@ -50,7 +52,7 @@ def run(a: argparse.Namespace) -> int:
             check_outputs(files={"--out": a.out}, inputs=[road["path"]], stdout_ok=["--out"])
         if a.model is not None and a.model not in sc.dampers:
             raise InputError(f"The parameter '--model' must be one of {', '.join(sc.dampers)} (got {a.model!r}).")
-        res = sc.run(a.model)
+        res = sc.run(a.model, progress=not a.no_progress)
     else:
         common.refuse_given(a, ("model",), "without --scenario (it picks one of the scenario's dampers)")
         common.fill_defaults(a, {"dt_out": 1e-3, "initial": "rest", "rtol": SolverOptions.rtol})
@@ -58,7 +60,7 @@ def run(a: argparse.Namespace) -> int:
         car = common.with_stops_from_args(a, car)
         road = common.road_from_args(a)
         res = simulate(car, damper, road, common.road_t_end(road, a.t_end), dt_out=a.dt_out, initial=a.initial,
-                       gravity=bool(a.gravity), solver=SolverOptions(rtol=a.rtol))
+                       gravity=bool(a.gravity), solver=SolverOptions(rtol=a.rtol), progress=not a.no_progress)
     m = res.metrics()
     write_frame(a.out, res.to_frame())
     log = sys.stderr if is_stdout(a.out) else sys.stdout  # stdout carries only the CSV then

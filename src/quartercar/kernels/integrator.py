@@ -74,7 +74,8 @@ N_OUT = len(OUTPUT_NAMES)
 # the kernel never clears it
 INFO_STATUS, INFO_T, INFO_COMPONENT, INFO_ACCEPTED, INFO_REJECTED, INFO_SWITCHES, INFO_ABORT = range(7)
 INFO_MODE_SWITCHES = 7  # lift-off/contact and stop switches made (their locations count in INFO_SWITCHES)
-N_INFO = 8
+INFO_NOW = 8  # the time reached, written every step for a progress report read from another thread
+N_INFO = 9
 (STATUS_OK, STATUS_NONFINITE, STATUS_MAXSTEPS, STATUS_DIVERGED, STATUS_CHATTER, STATUS_ABORTED,
  STATUS_STEPSIZE) = range(7)
 # INFO_COMPONENT of STATUS_DIVERGED: 0-3 a state, or one of these accelerations
@@ -289,6 +290,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_STATUS] = STATUS_MAXSTEPS if n_steps > max_steps else STATUS_ABORTED
             info[INFO_T] = t
             return
+        info[INFO_NOW] = t
         # actual step: the proposal, clipped at the next road breakpoint and t_end
         t_lim = t_end
         if ib < breaks.size and breaks[ib] < t_lim:
