@@ -3,7 +3,8 @@
 Memoryless laws ``f(v)`` (N of m/s, positive in rebound):
 :class:`Linear`, :class:`Piecewise`, :class:`Polynomial`, :class:`Lookup`.
 Controlled laws (:mod:`.controlled`): :class:`Skyhook`, :class:`Groundhook`,
-:class:`HybridHook`, :class:`ADD`, :class:`IdealSkyhook`, :class:`ActiveForce`;
+:class:`HybridHook`, :class:`ADD`, :class:`IdealSkyhook`, :class:`ActiveForce`
+(the semi-active ones between ``c_min`` and ``c_max`` or two measured curves, :mod:`.curves`);
 the MR damper (:mod:`.mr`): :class:`MRDamper`.
 
 Every law round-trips through a plain dict (``law.to_dict()``,

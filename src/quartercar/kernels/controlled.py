@@ -79,6 +79,31 @@ band ``delta`` (N): on where ``s`` rises past ``delta``, off where it falls past
 ``f`` is continuous at a switch (only ``u'`` jumps), so there is no sliding; on
 ``f = w`` both sides push ``s`` back to zero, and with ``delta = 0`` the command
 chatters there at every step (each switch located).
+
+Kinds 10-13 (``KIND_CURVES``, ``KIND_SKY_CURVES``, ``KIND_GND_CURVES``,
+``KIND_ADD_CURVES``): kinds 4-7 with the range given by two measured curves,
+``F_soft(v)`` and ``F_hard(v)`` (:class:`quartercar.dampers.curves.Curve`), in
+place of ``c_min v`` and ``c_max v``::
+
+    p = [a, b, tau, n_s, n_h, v_s.., e_s.., g_s.., v_h.., e_h.., g_h..]
+    F(v) = e_i + g_i v in cell i, v_i <= v < v_{i+1} (the end cells continued)
+    kind 10: f = median(F_soft, w, F_hard),  w = a x_s' + b x_u'
+    kinds 11-13: f = F_hard where s v > 0, else F_soft  (s of kind 5, 6, 7)
+    tau > 0: f = F_soft + l (F_hard - F_soft),  l' = (l_cmd - l) / tau,  l in [0, 1]
+
+``l`` is the valve position (0 soft, 1 hard; for straight curves ``c = c_min + l
+(c_max - c_min)``), commanded ``l_cmd = clip(r, 0, 1)`` with ``r = (w - F_soft) /
+(F_hard - F_soft)`` (kind 10) or 1 / 0 (on-off); kind 13 reads ``tau_a`` as ``p[2]``.
+Each curve is its ``n`` points' velocities, then per cell the intercept ``e_i``
+(exactly 0 on the cells at the point ``(0, 0)`` every curve has) and the slope
+``g_i``: a straight curve gives ``g v`` to the last bit, and ``F(v) v >= 0`` holds
+in floating point too (a rounding of the wrong sign is set to 0).
+Kind 10's switching variable is ``atan(r)``, without division as kind 4's: the
+segments are ``r < 0`` (soft), ``0 <= r < 1`` (``w``), ``r >= 1`` (hard), edges 0
+and ``pi/4``; the force is the median in every segment. The kinks of the curves at
+their points (in ``v``) are inside segments, left to the error control. Kinds 11-13
+switch, slide and locate as kinds 5-7 (``kind - CURVES_OFFSET``): both sides'
+forces vanish at ``v = 0``, as :func:`slide_step_ok` needs.
 """
 
 from __future__ import annotations
@@ -94,6 +119,12 @@ KIND_GND_ONOFF = 6
 KIND_ADD = 7
 KIND_ACTIVE = 8
 KIND_MR = 9
+KIND_CURVES = 10
+KIND_SKY_CURVES = 11
+KIND_GND_CURVES = 12
+KIND_ADD_CURVES = 13
+#: kinds 11-13 have the switching surface of kinds 5-7
+CURVES_OFFSET = KIND_SKY_CURVES - KIND_SKY_ONOFF
 FIRST_KIND = KIND_CLIPPED
 MR_F_REF = 1.0  # N, see kind 9 in the module docstring
 V_FLOOR = 1e-12  # m/s: a sign change of v below this is rounding (a car at rest with gravity), not an exit
@@ -116,12 +147,15 @@ def _pv_ov(p, i):
 @njit(cache=True, error_model="numpy", inline="always")
 def is_switching(kind):
     """True for the two-segment (on-off) laws, whose force jumps at the edge (they may slide)."""
+    kind = _surface_kind(kind)
     return kind == KIND_SKY_ONOFF or kind == KIND_GND_ONOFF or kind == KIND_ADD
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def nseg(kind, p):
     """Number of segments."""
+    if kind == KIND_CURVES:
+        return 3
     if kind == KIND_CLIPPED:
         return 3
     if kind == KIND_MR:
@@ -132,6 +166,8 @@ def nseg(kind, p):
 @njit(cache=True, error_model="numpy", inline="always")
 def edges(kind, p, seg):
     """Lower and upper edge of segment ``seg`` in the switching variable."""
+    if kind == KIND_CURVES:
+        return _curves_edges(seg)
     if kind == KIND_CLIPPED:
         lo = -np.inf if seg == 0 else _pv(p, 4 + seg)
         hi = np.inf if seg == 2 else _pv(p, 5 + seg)
@@ -146,6 +182,8 @@ def edges(kind, p, seg):
 @njit(cache=True, error_model="numpy", inline="always")
 def segment_of(kind, p, s):
     """Segment holding switching value ``s`` (edges belong to the upper segment)."""
+    if kind == KIND_CURVES:
+        return 2 if s >= CURVES_EDGE else (1 if s >= 0.0 else 0)
     if kind == KIND_CLIPPED:
         return 2 if s >= _pv(p, 6) else (1 if s >= _pv(p, 5) else 0)
     if kind == KIND_MR:
@@ -209,6 +247,9 @@ def crosses_one_line(p, y0, y1):
 @njit(cache=True, error_model="numpy", inline="always")
 def switch_var(kind, p, y):
     """Switching variable: ``atan(w / (c_ref v))`` (kind 4), the on-off surface's (m/s), else 0."""
+    if kind == KIND_CURVES:
+        return _curves_switch_var(p, y)
+    kind = _surface_kind(kind)
     if kind == KIND_CLIPPED:
         v = y[1] - y[3]
         w = _pv(p, 0) * y[1] + _pv(p, 1) * y[3]
@@ -231,6 +272,7 @@ def switch_var(kind, p, y):
 def switch_rate(kind, dy):
     """``ds/dt`` of the switching variable from the state derivative ``dy`` (on ``s = 0``:
     for ADD the filter term ``z' = s / tau_a`` vanishes there)."""
+    kind = _surface_kind(kind)
     if kind == KIND_SKY_ONOFF or kind == KIND_ADD:
         return dy[1]
     if kind == KIND_GND_ONOFF:
@@ -247,7 +289,7 @@ def slide_force(kind, ksd, tyre, ms, mu, grav):
     Eq. 6-7: ``m_s x_s'' = -k_s d - f - m_s g``, ``m_u x_u'' = k_s d + F_t + f - m_u g``.
     Skyhook and ADD (``s = x_s'``): ``x_s'' = 0``; groundhook (``s = -x_u'``): ``x_u'' = 0``.
     """
-    if kind == KIND_GND_ONOFF:
+    if _surface_kind(kind) == KIND_GND_ONOFF:
         return -ksd - tyre + mu * grav
     return -ksd - ms * grav
 
@@ -314,6 +356,8 @@ def mr_eval(p, seg, x, xd, e, z, u, nz):
 def force(kind, p, seg, xs, xsd, xu, xud, z, nz):
     """Damper force (N) of a controlled law in segment ``seg``; ``z`` is the first
     internal state (``nz`` = number of internal states)."""
+    if kind >= KIND_CURVES:
+        return _curves_force(kind, p, seg, xsd, xud, z, nz)
     v = xsd - xud
     if kind == KIND_ACTIVE:
         f = p[0, 0] * xs + p[0, 1] * xsd + p[0, 2] * xu + p[0, 3] * xud
@@ -328,9 +372,102 @@ def force(kind, p, seg, xs, xsd, xu, xud, z, nz):
 @njit(cache=True, error_model="numpy", inline="always")
 def state_rhs(kind, p, seg, xsd, xud, z, nz):
     """Derivative of the law's first internal state ``z`` (0 for none)."""
+    if kind >= KIND_CURVES:
+        return _curves_state_rhs(kind, p, seg, xsd, xud, z, nz)
     if kind == KIND_ADD:
         return (xsd - z) / p[0, 2]
     if kind == KIND_ACTIVE or nz == 0:
         return 0.0
     tau = p[0, 4] if kind == KIND_CLIPPED else p[0, 2]
     return (_command(kind, p, seg, xsd, xud) - z) / tau
+
+
+# -- kinds 10-13: the range between two measured curves (see the module docstring) -----------------------
+CURVES_EDGE = np.pi / 4.0  # atan(1): the upper edge of kind 10's middle segment
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _surface_kind(kind):
+    """The kind whose switching surface a kind has: 11-13 switch as 5-7, others as themselves."""
+    return kind - CURVES_OFFSET if kind > KIND_CURVES else kind
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curve(p, off, n, v):
+    """``F(v)`` of the table of ``n`` points at ``p[off:]`` (velocities, n - 1 cell intercepts, n - 1
+    cell slopes), linear in the cell holding ``v`` (an end cell past the ends)."""
+    lo = 0
+    hi = n - 2
+    while lo < hi:  # the last cell whose left point is <= v
+        mid = (lo + hi + 1) // 2
+        if _pv(p, off + mid) <= v:
+            lo = mid
+        else:
+            hi = mid - 1
+    f = _pv(p, off + n + lo) + _pv(p, off + 2 * n - 1 + lo) * v
+    return 0.0 if f * v < 0.0 else f
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves(p, v):
+    """``(F_soft(v), F_hard(v))``, N."""
+    ns = int(_pv(p, 3))
+    return _curve(p, 5, ns, v), _curve(p, 3 + 3 * ns, int(_pv(p, 4)), v)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves_edges(seg):
+    lo = -np.inf if seg == 0 else (0.0 if seg == 1 else CURVES_EDGE)
+    hi = np.inf if seg == 2 else (0.0 if seg == 0 else CURVES_EDGE)
+    return lo, hi
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip_coef(w, v, cmin, cmax):
+    """``clip(w / v, c_min, c_max)`` without dividing where ``w v`` is outside the range."""
+    wv = w * v
+    vv = v * v
+    if wv <= cmin * vv:
+        return cmin
+    if wv >= cmax * vv:
+        return cmax
+    return w / v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves_switch_var(p, y):
+    """Kind 10: ``atan((w - F_soft) / (F_hard - F_soft))``, no division (``F_hard - F_soft`` has the sign of v)."""
+    v = y[1] - y[3]
+    fs, fh = _curves(p, v)
+    num = _pv(p, 0) * y[1] + _pv(p, 1) * y[3] - fs
+    den = fh - fs
+    return np.arctan2(num, den) if v >= 0.0 else np.arctan2(-num, -den)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves_command(kind, p, seg, xsd, xud, fs, fh):
+    """Commanded valve position ``l_cmd`` in [0, 1] (0: soft, 1: hard)."""
+    if kind == KIND_CURVES:
+        return _clip_coef(p[0, 0] * xsd + p[0, 1] * xud - fs, fh - fs, 0.0, 1.0)
+    return 1.0 if (xsd - xud > 0.0) == (seg == 1) else 0.0  # as kinds 5-7: seg 1 is s >= 0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves_force(kind, p, seg, xsd, xud, z, nz):
+    fs, fh = _curves(p, xsd - xud)
+    if nz > 0 and kind != KIND_ADD_CURVES:  # the lagged valve position
+        return fs + z * (fh - fs)
+    if kind == KIND_CURVES:
+        w = p[0, 0] * xsd + p[0, 1] * xud
+        return min(max(w, min(fs, fh)), max(fs, fh))
+    return fh if _curves_command(kind, p, seg, xsd, xud, fs, fh) > 0.0 else fs
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves_state_rhs(kind, p, seg, xsd, xud, z, nz):
+    if kind == KIND_ADD_CURVES:
+        return (xsd - z) / p[0, 2]
+    if nz == 0:
+        return 0.0
+    fs, fh = _curves(p, xsd - xud)
+    return (_curves_command(kind, p, seg, xsd, xud, fs, fh) - z) / p[0, 2]
