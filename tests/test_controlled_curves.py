@@ -109,13 +109,12 @@ PAIRS = [
 @pytest.mark.parametrize("name,coef,curves", PAIRS, ids=[p[0] for p in PAIRS])
 def test_straight_curves_equal_the_coefficient_range(car, name, coef, curves):
     a, b = _sim(car, coef), _sim(car, curves)
-    assert b.stats["segment_switches"] >= 3  # the run exercises the switching surfaces
+    assert a.stats["segment_switches"] >= 3  # the run crosses the range's edges
     qa = np.array([a.body_acc, a.body_disp, a.wheel_disp, a.damper_force])
     qb = np.array([b.body_acc, b.body_disp, b.wheel_disp, b.damper_force])
     # on-off and ADD: the same forces to the last bit on the same surfaces, so the same run; continuous:
-    # kind 10's switching variable is another function with kind 4's zero set, so the located instants
-    # differ in the last bits and the step sequences part by a few steps
-    assert _rel_err(qb, qa) < (5e-11 if coef.kernel_spec()[0] == 4 else 1e-15)
+    # kind 4 locates its kinks, kind 10 (one segment) leaves them to the error control (2.3e-8 reached)
+    assert _rel_err(qb, qa) < (5e-8 if coef.kernel_spec()[0] == 4 else 1e-15)
 
 
 def test_straight_curves_with_valve_lag(car):
@@ -147,8 +146,8 @@ CONTINUOUS = [
 
 @pytest.mark.parametrize("name,law,wanted,tau", CONTINUOUS, ids=[c[0] for c in CONTINUOUS])
 def test_continuous_curves_against_solve_ivp(car, name, law, wanted, tau):
-    # rtol 1e-12: the curves' kinks at their points are left to the error control, which costs the kernel
-    # accuracy at rtol 1e-10 (skyhook 3e-9 there, 1.6e-10 at 1e-11, the reference's own 1.5e-10 at 1e-12)
+    # rtol 1e-12: kind 10's kinks are left to the error control, which costs the kernel accuracy at rtol
+    # 1e-10 (skyhook 2e-8 there; at 1e-12 1.5e-10, the reference's own error)
     r = _sim(car, law, solver=FINE)
     ref, _ = reference(car, _median_law(wanted, tau), r.t, [0.0] * (5 if tau else 4))
     err = _rel_err(_states(r), ref[:4])
@@ -187,6 +186,24 @@ def test_damper_power_never_negative(car, law):
     assert np.all(r.damper_force * r.damper_vel >= 0.0)
     fs, fh = law.soft(r.damper_vel), law.hard(r.damper_vel)
     assert np.all(np.abs(r.damper_force) <= np.maximum(np.abs(fs), np.abs(fh)) * (1 + 1e-12) + 1e-9)
+
+
+def test_long_tables_every_cell(car):
+    """Tables of 257 points: the on-off law's force at every output sample is one of the two curves as
+    NumPy's searchsorted finds their cells (Curve.__call__), or between them while sliding."""
+    v = np.unique(np.concatenate([np.linspace(-1.6, 1.6, 248), [-1.5, -0.3, -0.2, -0.1, 0.0, 0.1, 0.2, 0.3, 1.5]]))
+    law = dampers.Skyhook(None, mode="on-off", soft=(v, [_paper_soft(x) for x in v]), hard=(v, [F_HARD(x) for x in v]))
+    assert law.soft.velocity.size == 257
+    r = _sim(car, law, solver=qc.SolverOptions())
+    fs, fh = law.soft(r.damper_vel), law.hard(r.damper_vel)
+    scale = np.max(np.abs(fh))
+    on_soft = np.abs(r.damper_force - fs) <= 1e-12 * scale
+    on_hard = np.abs(r.damper_force - fh) <= 1e-12 * scale
+    sliding = np.abs(r.body_vel) < 1e-9  # on x_s' = 0 the force lies between the curves
+    assert np.all(on_soft | on_hard | sliding) and on_soft.sum() > 100 and on_hard.sum() > 100
+    # the cells visited span the table, not only the few around v = 0
+    cells = np.searchsorted(v, r.damper_vel, side="right") - 1
+    assert np.unique(cells).size > 50
 
 
 # -- construction ------------------------------------------------------------------------------------------

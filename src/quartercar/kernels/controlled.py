@@ -98,10 +98,11 @@ Each curve is its ``n`` points' velocities, then per cell the intercept ``e_i``
 (exactly 0 on the cells at the point ``(0, 0)`` every curve has) and the slope
 ``g_i``: a straight curve gives ``g v`` to the last bit, and ``F(v) v >= 0`` holds
 in floating point too (a rounding of the wrong sign is set to 0).
-Kind 10's switching variable is ``atan(r)``, without division as kind 4's: the
-segments are ``r < 0`` (soft), ``0 <= r < 1`` (``w``), ``r >= 1`` (hard), edges 0
-and ``pi/4``; the force is the median in every segment. The kinks of the curves at
-their points (in ``v``) are inside segments, left to the error control. Kinds 11-13
+Kind 10 has one segment: its kinks (where ``w`` meets a curve, on ``v = 0`` and at the
+curves' points) are left to the error control. Locating them needs the curves in the
+segment-edge tests, which every switching law's step runs, and a table lookup there (a loop
+over ``p``, or a call) costs kinds 4-7 atomic reference counts; so the curves are read only
+in the right-hand side (:func:`curves_eval`, after ``p``'s other reads). Kinds 11-13
 switch, slide and locate as kinds 5-7 (``kind - CURVES_OFFSET``): both sides'
 forces vanish at ``v = 0``, as :func:`slide_step_ok` needs.
 """
@@ -154,8 +155,6 @@ def is_switching(kind):
 @njit(cache=True, error_model="numpy", inline="always")
 def nseg(kind, p):
     """Number of segments."""
-    if kind == KIND_CURVES:
-        return 3
     if kind == KIND_CLIPPED:
         return 3
     if kind == KIND_MR:
@@ -166,8 +165,6 @@ def nseg(kind, p):
 @njit(cache=True, error_model="numpy", inline="always")
 def edges(kind, p, seg):
     """Lower and upper edge of segment ``seg`` in the switching variable."""
-    if kind == KIND_CURVES:
-        return _curves_edges(seg)
     if kind == KIND_CLIPPED:
         lo = -np.inf if seg == 0 else _pv(p, 4 + seg)
         hi = np.inf if seg == 2 else _pv(p, 5 + seg)
@@ -182,8 +179,6 @@ def edges(kind, p, seg):
 @njit(cache=True, error_model="numpy", inline="always")
 def segment_of(kind, p, s):
     """Segment holding switching value ``s`` (edges belong to the upper segment)."""
-    if kind == KIND_CURVES:
-        return 2 if s >= CURVES_EDGE else (1 if s >= 0.0 else 0)
     if kind == KIND_CLIPPED:
         return 2 if s >= _pv(p, 6) else (1 if s >= _pv(p, 5) else 0)
     if kind == KIND_MR:
@@ -247,8 +242,6 @@ def crosses_one_line(p, y0, y1):
 @njit(cache=True, error_model="numpy", inline="always")
 def switch_var(kind, p, y):
     """Switching variable: ``atan(w / (c_ref v))`` (kind 4), the on-off surface's (m/s), else 0."""
-    if kind == KIND_CURVES:
-        return _curves_switch_var(p, y)
     kind = _surface_kind(kind)
     if kind == KIND_CLIPPED:
         v = y[1] - y[3]
@@ -356,8 +349,6 @@ def mr_eval(p, seg, x, xd, e, z, u, nz):
 def force(kind, p, seg, xs, xsd, xu, xud, z, nz):
     """Damper force (N) of a controlled law in segment ``seg``; ``z`` is the first
     internal state (``nz`` = number of internal states)."""
-    if kind >= KIND_CURVES:
-        return _curves_force(kind, p, seg, xsd, xud, z, nz)
     v = xsd - xud
     if kind == KIND_ACTIVE:
         f = p[0, 0] * xs + p[0, 1] * xsd + p[0, 2] * xu + p[0, 3] * xud
@@ -372,8 +363,6 @@ def force(kind, p, seg, xs, xsd, xu, xud, z, nz):
 @njit(cache=True, error_model="numpy", inline="always")
 def state_rhs(kind, p, seg, xsd, xud, z, nz):
     """Derivative of the law's first internal state ``z`` (0 for none)."""
-    if kind >= KIND_CURVES:
-        return _curves_state_rhs(kind, p, seg, xsd, xud, z, nz)
     if kind == KIND_ADD:
         return (xsd - z) / p[0, 2]
     if kind == KIND_ACTIVE or nz == 0:
@@ -383,7 +372,7 @@ def state_rhs(kind, p, seg, xsd, xud, z, nz):
 
 
 # -- kinds 10-13: the range between two measured curves (see the module docstring) -----------------------
-CURVES_EDGE = np.pi / 4.0  # atan(1): the upper edge of kind 10's middle segment
+CURVES_HEAD = 5  # parameters before the soft curve's table
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -412,14 +401,9 @@ def _curve(p, off, n, v):
 def _curves(p, v):
     """``(F_soft(v), F_hard(v))``, N."""
     ns = int(_pv(p, 3))
-    return _curve(p, 5, ns, v), _curve(p, 3 + 3 * ns, int(_pv(p, 4)), v)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _curves_edges(seg):
-    lo = -np.inf if seg == 0 else (0.0 if seg == 1 else CURVES_EDGE)
-    hi = np.inf if seg == 2 else (0.0 if seg == 0 else CURVES_EDGE)
-    return lo, hi
+    nh = int(_pv(p, 4))
+    fs = _curve(p, CURVES_HEAD, ns, v)
+    return fs, _curve(p, CURVES_HEAD + 3 * ns - 2, nh, v)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -435,39 +419,25 @@ def _clip_coef(w, v, cmin, cmax):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _curves_switch_var(p, y):
-    """Kind 10: ``atan((w - F_soft) / (F_hard - F_soft))``, no division (``F_hard - F_soft`` has the sign of v)."""
-    v = y[1] - y[3]
+def curves_eval(kind, p, seg, xsd, xud, z, nz):
+    """``(f, z')`` of kinds 10-13 in segment ``seg``: the force (N) and the derivative of the first
+    internal state ``z`` (the valve position, or kind 13's filter state). The parameters are read
+    before the table lookup, the last use of ``p`` (none in a branch: see laws.py)."""
+    w = p[0, 0] * xsd + p[0, 1] * xud
+    tau = p[0, 2]
+    v = xsd - xud
     fs, fh = _curves(p, v)
-    num = _pv(p, 0) * y[1] + _pv(p, 1) * y[3] - fs
-    den = fh - fs
-    return np.arctan2(num, den) if v >= 0.0 else np.arctan2(-num, -den)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _curves_command(kind, p, seg, xsd, xud, fs, fh):
-    """Commanded valve position ``l_cmd`` in [0, 1] (0: soft, 1: hard)."""
-    if kind == KIND_CURVES:
-        return _clip_coef(p[0, 0] * xsd + p[0, 1] * xud - fs, fh - fs, 0.0, 1.0)
-    return 1.0 if (xsd - xud > 0.0) == (seg == 1) else 0.0  # as kinds 5-7: seg 1 is s >= 0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _curves_force(kind, p, seg, xsd, xud, z, nz):
-    fs, fh = _curves(p, xsd - xud)
-    if nz > 0 and kind != KIND_ADD_CURVES:  # the lagged valve position
-        return fs + z * (fh - fs)
-    if kind == KIND_CURVES:
-        w = p[0, 0] * xsd + p[0, 1] * xud
-        return min(max(w, min(fs, fh)), max(fs, fh))
-    return fh if _curves_command(kind, p, seg, xsd, xud, fs, fh) > 0.0 else fs
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _curves_state_rhs(kind, p, seg, xsd, xud, z, nz):
+    on = (v > 0.0) == (seg == 1)  # kinds 11-13, as kinds 5-7: seg 1 is s >= 0
+    zd = 0.0
     if kind == KIND_ADD_CURVES:
-        return (xsd - z) / p[0, 2]
-    if nz == 0:
-        return 0.0
-    fs, fh = _curves(p, xsd - xud)
-    return (_curves_command(kind, p, seg, xsd, xud, fs, fh) - z) / p[0, 2]
+        f = fh if on else fs
+        zd = (xsd - z) / tau
+    elif nz > 0:  # the lagged valve position l in [0, 1] (0: soft, 1: hard)
+        f = fs + z * (fh - fs)
+        cmd = _clip_coef(w - fs, fh - fs, 0.0, 1.0) if kind == KIND_CURVES else (1.0 if on else 0.0)
+        zd = (cmd - z) / tau
+    elif kind == KIND_CURVES:
+        f = min(max(w, min(fs, fh)), max(fs, fh))
+    else:
+        f = fh if on else fs
+    return f, zd

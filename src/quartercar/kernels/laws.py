@@ -65,7 +65,7 @@ KIND_SEGMENTS = 0
 KIND_TABLE2D = 1
 KIND_MAXWELL = 2
 KIND_BOUCWEN = 3
-# kinds 4-9: controlled laws and the MR damper, see .controlled
+# kinds 4-13: controlled laws, the MR damper and the curve ranges, see .controlled
 #: internal states a law may have (the derivatives law_eval returns)
 MAX_STATES = 3
 
@@ -301,6 +301,8 @@ def _other_eval(kind, p, seg, y):
         f = _table2d(p, d, v)
     elif kind == _ctl.KIND_MR:
         f, zd, zd1, zd2 = _ctl.mr_eval(p, seg, d, v, z, z1, z2, nz)
+    elif kind >= _ctl.KIND_CURVES:
+        f, zd = _ctl.curves_eval(kind, p, seg, xsd, xud, z, nz)
     elif kind >= _ctl.FIRST_KIND:
         f = _ctl.force(kind, p, seg, xs, xsd, xu, xud, z, nz)
         zd = _ctl.state_rhs(kind, p, seg, xsd, xud, z, nz)
