@@ -94,7 +94,7 @@ def _onoff_law(side, y):
 
 
 # -- straight curves: the coefficient range ---------------------------------------------------------------
-LINES = dict(soft=([-1.0, 0.0, 1.0], [-C_MIN, 0.0, C_MIN]), hard=([-1.0, 0.0, 1.0], [-C_MAX, 0.0, C_MAX]))
+LINES = {"soft": ([-1.0, 0.0, 1.0], [-C_MIN, 0.0, C_MIN]), "hard": ([-1.0, 0.0, 1.0], [-C_MAX, 0.0, C_MAX])}
 PAIRS = [
     ("skyhook", dampers.Skyhook(2500.0, C_MIN, C_MAX), dampers.Skyhook(2500.0, **LINES)),
     ("hybrid", dampers.HybridHook(2500.0, 2000.0, 0.7, C_MIN, C_MAX), dampers.HybridHook(2500.0, 2000.0, 0.7, **LINES)),
@@ -255,7 +255,7 @@ def test_round_trip(law):
     k0, p0 = law.kernel_spec()
     k1, p1 = back.kernel_spec()
     assert k0 == k1 and np.array_equal(p0, p1)
-    assert "c_min" not in getattr(law, "tunable")
+    assert "c_min" not in law.tunable
 
 
 def test_scenario_and_damper_file(car, tmp_path):
