@@ -79,6 +79,32 @@ band ``delta`` (N): on where ``s`` rises past ``delta``, off where it falls past
 ``f`` is continuous at a switch (only ``u'`` jumps), so there is no sliding; on
 ``f = w`` both sides push ``s`` back to zero, and with ``delta = 0`` the command
 chatters there at every step (each switch located).
+
+Kinds 10-13 (``KIND_CURVES``, ``KIND_SKY_CURVES``, ``KIND_GND_CURVES``,
+``KIND_ADD_CURVES``): kinds 4-7 with the range given by two measured curves,
+``F_soft(v)`` and ``F_hard(v)`` (:class:`quartercar.dampers.curves.Curve`), in
+place of ``c_min v`` and ``c_max v``::
+
+    p = [a, b, tau, n_s, n_h, v_s.., e_s.., g_s.., v_h.., e_h.., g_h..]
+    F(v) = e_i + g_i v in cell i, v_i <= v < v_{i+1} (the end cells continued)
+    kind 10: f = median(F_soft, w, F_hard),  w = a x_s' + b x_u'
+    kinds 11-13: f = F_hard where s v > 0, else F_soft  (s of kind 5, 6, 7)
+    tau > 0: f = F_soft + l (F_hard - F_soft),  l' = (l_cmd - l) / tau,  l in [0, 1]
+
+``l`` is the valve position (0 soft, 1 hard; for straight curves ``c = c_min + l
+(c_max - c_min)``), commanded ``l_cmd = clip(r, 0, 1)`` with ``r = (w - F_soft) /
+(F_hard - F_soft)`` (kind 10) or 1 / 0 (on-off); kind 13 reads ``tau_a`` as ``p[2]``.
+Each curve is its ``n`` points' velocities, then per cell the intercept ``e_i``
+(exactly 0 on the cells at the point ``(0, 0)`` every curve has) and the slope
+``g_i``: a straight curve gives ``g v`` to the last bit, and ``F(v) v >= 0`` holds
+in floating point too (a rounding of the wrong sign is set to 0).
+Kind 10 has one segment: its kinks (where ``w`` meets a curve, on ``v = 0`` and at the
+curves' points) are left to the error control. Locating them needs the curves in the
+segment-edge tests, which every switching law's step runs, and a table lookup there (a loop
+over ``p``, or a call) costs kinds 4-7 atomic reference counts; so the curves are read only
+in the right-hand side (:func:`curves_eval`, after ``p``'s other reads). Kinds 11-13
+switch, slide and locate as kinds 5-7 (``kind - CURVES_OFFSET``): both sides'
+forces vanish at ``v = 0``, as :func:`slide_step_ok` needs.
 """
 
 from __future__ import annotations
@@ -94,6 +120,12 @@ KIND_GND_ONOFF = 6
 KIND_ADD = 7
 KIND_ACTIVE = 8
 KIND_MR = 9
+KIND_CURVES = 10
+KIND_SKY_CURVES = 11
+KIND_GND_CURVES = 12
+KIND_ADD_CURVES = 13
+#: kinds 11-13 have the switching surface of kinds 5-7
+CURVES_OFFSET = KIND_SKY_CURVES - KIND_SKY_ONOFF
 FIRST_KIND = KIND_CLIPPED
 MR_F_REF = 1.0  # N, see kind 9 in the module docstring
 V_FLOOR = 1e-12  # m/s: a sign change of v below this is rounding (a car at rest with gravity), not an exit
@@ -116,6 +148,7 @@ def _pv_ov(p, i):
 @njit(cache=True, error_model="numpy", inline="always")
 def is_switching(kind):
     """True for the two-segment (on-off) laws, whose force jumps at the edge (they may slide)."""
+    kind = _surface_kind(kind)
     return kind == KIND_SKY_ONOFF or kind == KIND_GND_ONOFF or kind == KIND_ADD
 
 
@@ -209,6 +242,7 @@ def crosses_one_line(p, y0, y1):
 @njit(cache=True, error_model="numpy", inline="always")
 def switch_var(kind, p, y):
     """Switching variable: ``atan(w / (c_ref v))`` (kind 4), the on-off surface's (m/s), else 0."""
+    kind = _surface_kind(kind)
     if kind == KIND_CLIPPED:
         v = y[1] - y[3]
         w = _pv(p, 0) * y[1] + _pv(p, 1) * y[3]
@@ -231,6 +265,7 @@ def switch_var(kind, p, y):
 def switch_rate(kind, dy):
     """``ds/dt`` of the switching variable from the state derivative ``dy`` (on ``s = 0``:
     for ADD the filter term ``z' = s / tau_a`` vanishes there)."""
+    kind = _surface_kind(kind)
     if kind == KIND_SKY_ONOFF or kind == KIND_ADD:
         return dy[1]
     if kind == KIND_GND_ONOFF:
@@ -247,7 +282,7 @@ def slide_force(kind, ksd, tyre, ms, mu, grav):
     Eq. 6-7: ``m_s x_s'' = -k_s d - f - m_s g``, ``m_u x_u'' = k_s d + F_t + f - m_u g``.
     Skyhook and ADD (``s = x_s'``): ``x_s'' = 0``; groundhook (``s = -x_u'``): ``x_u'' = 0``.
     """
-    if kind == KIND_GND_ONOFF:
+    if _surface_kind(kind) == KIND_GND_ONOFF:
         return -ksd - tyre + mu * grav
     return -ksd - ms * grav
 
@@ -334,3 +369,75 @@ def state_rhs(kind, p, seg, xsd, xud, z, nz):
         return 0.0
     tau = p[0, 4] if kind == KIND_CLIPPED else p[0, 2]
     return (_command(kind, p, seg, xsd, xud) - z) / tau
+
+
+# -- kinds 10-13: the range between two measured curves (see the module docstring) -----------------------
+CURVES_HEAD = 5  # parameters before the soft curve's table
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _surface_kind(kind):
+    """The kind whose switching surface a kind has: 11-13 switch as 5-7, others as themselves."""
+    return kind - CURVES_OFFSET if kind > KIND_CURVES else kind
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curve(p, off, n, v):
+    """``F(v)`` of the table of ``n`` points at ``p[off:]`` (velocities, n - 1 cell intercepts, n - 1
+    cell slopes), linear in the cell holding ``v`` (an end cell past the ends)."""
+    lo = 0
+    hi = n - 2
+    while lo < hi:  # the last cell whose left point is <= v
+        mid = (lo + hi + 1) // 2
+        if _pv(p, off + mid) <= v:
+            lo = mid
+        else:
+            hi = mid - 1
+    f = _pv(p, off + n + lo) + _pv(p, off + 2 * n - 1 + lo) * v
+    return 0.0 if f * v < 0.0 else f
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curves(p, v):
+    """``(F_soft(v), F_hard(v))``, N."""
+    ns = int(_pv(p, 3))
+    nh = int(_pv(p, 4))
+    fs = _curve(p, CURVES_HEAD, ns, v)
+    return fs, _curve(p, CURVES_HEAD + 3 * ns - 2, nh, v)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _clip_coef(w, v, cmin, cmax):
+    """``clip(w / v, c_min, c_max)`` without dividing where ``w v`` is outside the range."""
+    wv = w * v
+    vv = v * v
+    if wv <= cmin * vv:
+        return cmin
+    if wv >= cmax * vv:
+        return cmax
+    return w / v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def curves_eval(kind, p, seg, xsd, xud, z, nz):
+    """``(f, z')`` of kinds 10-13 in segment ``seg``: the force (N) and the derivative of the first
+    internal state ``z`` (the valve position, or kind 13's filter state). The parameters are read
+    before the table lookup, the last use of ``p`` (none in a branch: see laws.py)."""
+    w = p[0, 0] * xsd + p[0, 1] * xud
+    tau = p[0, 2]
+    v = xsd - xud
+    fs, fh = _curves(p, v)
+    on = (v > 0.0) == (seg == 1)  # kinds 11-13, as kinds 5-7: seg 1 is s >= 0
+    zd = 0.0
+    if kind == KIND_ADD_CURVES:
+        f = fh if on else fs
+        zd = (xsd - z) / tau
+    elif nz > 0:  # the lagged valve position l in [0, 1] (0: soft, 1: hard)
+        f = fs + z * (fh - fs)
+        cmd = _clip_coef(w - fs, fh - fs, 0.0, 1.0) if kind == KIND_CURVES else (1.0 if on else 0.0)
+        zd = (cmd - z) / tau
+    elif kind == KIND_CURVES:
+        f = min(max(w, min(fs, fh)), max(fs, fh))
+    else:
+        f = fh if on else fs
+    return f, zd
