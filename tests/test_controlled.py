@@ -175,6 +175,41 @@ def test_clipped_kinks_against_located_reference(car, name, law, wanted, tau):
     assert np.all(r.damper_force * r.damper_vel >= 0.0)
 
 
+def _clipped_mismatch(r, wanted):
+    """|kernel force - median(c_min v, w, c_max v)| at the output velocities, and each output's region."""
+    y = np.array([r.body_disp, r.body_vel, r.wheel_disp, r.wheel_vel])
+    v, w = r.damper_vel, wanted(y)
+    region = np.where(w * v < C_MIN * v * v, 0, np.where(w * v >= C_MAX * v * v, 2, 1))
+    return np.abs(r.damper_force - np.median([C_MIN * v, w, C_MAX * v], axis=0)), region
+
+
+def test_clipped_skyhook_switches_on_each_kink(car):
+    """The force is the clipped law's at every output time, also within 1e-13 s of a kink: each
+    located step ends just past its kink (the root finder resolves an edge function that
+    rounds to 0 before the edge; 2.5e-11 of the largest force reached). The kinks: the output
+    grid refined about each change of region, 50 times per round, 6 rounds (1 ms to 7e-14 s)."""
+    law, wanted = CONTINUOUS[0][1], CONTINUOUS[0][2]
+    r = _kernel(car, law)
+    f_max = np.abs(r.damper_force).max()
+    mm, region = _clipped_mismatch(r, wanted)
+    worst = mm.max()
+    i = np.nonzero(np.diff(region))[0]
+    lo, hi = r.t[i], r.t[i + 1]
+    assert lo.size >= 20
+    for _ in range(6):
+        s = qc.simulate(car, law, qc.roads.cosine_bumps([BUMP]), T_END, solver=TIGHT,
+                        t_eval=np.unique(np.concatenate([np.linspace(a, b, 50) for a, b in zip(lo, hi)])))
+        assert all(s.stats[q] == r.stats[q] for q in ("accepted_steps", "rejected_steps"))  # same steps
+        mm, region = _clipped_mismatch(s, wanted)
+        worst = max(worst, mm.max())
+        for q, (a, b) in enumerate(zip(lo, hi)):
+            k = np.nonzero((s.t >= a) & (s.t <= b))[0]
+            j = k[np.nonzero(np.diff(region[k]))[0][0]]
+            lo[q], hi[q] = s.t[j], s.t[j + 1]
+    assert (hi - lo).max() < 1e-13
+    assert worst <= 1e-9 * f_max, worst / f_max
+
+
 def test_clipped_skyhook_few_rejected_steps(car):
     """Kinks cost few rejected steps: no step contains one."""
     # 10 s paper bump at the default tolerances: 188 rejected of 2684 attempts (the

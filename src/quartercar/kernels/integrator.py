@@ -452,8 +452,13 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                     a_ = 0.0
                     b_ = 1.0
                     side = 0
+                    nudge = 5e-16
                     for _it in range(80):
-                        theta = b_ - fb * (b_ - a_) / (fb - fa)
+                        if fa == 0.0:  # a_ rounds onto the edge, where regula falsi returns a_: step past it
+                            theta = min(a_ + nudge, 0.5 * (a_ + b_))
+                            nudge *= 4.0
+                        else:
+                            theta = b_ - fb * (b_ - a_) / (fb - fa)
                         _dense(theta, y, r2, r3, r4, r5, yt)
                         if seg >= 0:  # inline (a call costs the atomic reference counts of its array arguments)
                             gl, gh = law_edge_values(kind, law, seg, yt)
@@ -461,7 +466,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                             gl, gh = _event_values(t + theta * h_step, ts, yt, car, grav, kind, law, seg, road, work)
                         fm = sgn * (gl if down else gh)
                         a_, b_, fa, fb, side = illinois_update(theta, fm, a_, b_, fa, fb, side)
-                        if b_ - a_ < 1e-15:
+                        if b_ - a_ < 1e-15 or (fa == 0.0 and fm > 0.0):  # or the first point past a_ on the edge
                             break
                     theta = b_
                 if seg >= 0:
