@@ -8,7 +8,17 @@ from __future__ import annotations
 from numba import njit
 
 from . import modes as _md
-from .laws import law_can_slide, law_edge_values, law_eval, law_force, law_slide_force, law_switch_rate
+from .laws import (
+    law_can_slide,
+    law_edge_values,
+    law_edges,
+    law_eval,
+    law_force,
+    law_segment_of,
+    law_slide_force,
+    law_switch_rate,
+    law_switch_var,
+)
 from .lti import accelerations, tyre_force
 from .roads import road_eval
 
@@ -102,3 +112,15 @@ def _settle_segment(t, ts, y, car, grav, kind, law, seg_from, seg_to, edge, road
     if sdot_from != 0.0 and (sdot_from > 0.0) == up:
         return -(edge + 1)  # both sides push onto the edge: slide
     return seg_from
+
+
+@njit(cache=True, error_model="numpy")  # a call: once per run (compile time)
+def initial_segment(t, y, car, grav, kind, law, road, work):
+    """Segment of the state ``y`` at the run's start ``t``; on an edge, the one the flow enters."""
+    seg = law_segment_of(kind, law, law_switch_var(kind, law, y))
+    lo, _ = law_edges(kind, law, seg)
+    if law_switch_var(kind, law, y) == lo and seg > 0:
+        rhs_call(t, t, y, car, grav, kind, law, seg, road, work)
+        if law_switch_rate(kind, work) < 0.0:
+            seg = _settle_segment(t, t, y, car, grav, kind, law, seg, seg - 1, seg - 1, road, work)
+    return seg

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from . import modes as _md
-from .flow import _event_values, _settle_segment, rhs, rhs_call
+from .flow import _event_values, _settle_segment, initial_segment, rhs, rhs_call
 from .folding import METRIC_NAMES as METRIC_NAMES  # the metric rows, read through this module
 from .folding import N_METRIC, emit_affine, fold_quantities, project_affine, write_metrics
 from .laws import (
@@ -41,10 +41,7 @@ from .laws import (
     law_edges,
     law_next_segment,
     law_nseg,
-    law_segment_of,
     law_step_ok,
-    law_switch_rate,
-    law_switch_var,
 )
 from .lti import accelerations, stays_in_segment, tyre_force, write_row
 from .lti_bands import N_MATS, W_COLS, W_ROWS, advance_bands, band_matrices
@@ -249,13 +246,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     ib = 0
     while ib < breaks.size and breaks[ib] <= t:
         ib += 1
-    # initial segment; on an edge, follow the flow
-    seg = law_segment_of(kind, law, law_switch_var(kind, law, y))
-    lo, _ = law_edges(kind, law, seg)
-    if law_switch_var(kind, law, y) == lo and seg > 0:
-        rhs_call(t, t, y, car, grav, kind, law, seg, road, work)
-        if law_switch_rate(kind, work) < 0.0:
-            seg = _settle_segment(t, t, y, car, grav, kind, law, seg, seg - 1, seg - 1, road, work)
+    seg = initial_segment(t, y, car, grav, kind, law, road, work)
     nseg = law_nseg(kind, law)
     # exact band crossings (see .lti_bands): per segment A and exp(A h_s), made on first use
     band_mats = np.empty((nseg, N_MATS, 4, 4))
@@ -280,7 +271,9 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     edge_next = 0
     n_steps = 0
     n_inplace = 0
-    loc_mode, up_mode, m_inplace = -1, False, 0  # .modes: the variable a located step ends on (-1: none)
+    # .modes: the variable a located step ends on (-1: none); not literals, which would compile
+    # modes.crossed a second time
+    loc_mode, up_mode, m_inplace = np.int64(-1), np.bool_(False), 0
     while True:
         if t >= t_end:
             break
@@ -408,7 +401,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             err = max(err, 32.0)
         if adaptive and err > 1.0:  # reject
             info[INFO_REJECTED] += 1
-            h_loc, loc_mode = 0.0, -1
+            h_loc, loc_mode = 0.0, np.int64(-1)
             h = h_step * (max(0.2, 0.9 * err ** -0.2) if bad < 0 else 0.2)
             facmax = 1.0
             if h < MIN_STEP_REL * max(1.0, t):
@@ -581,7 +574,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             if _md.crossed(car, loc_mode, up_mode, t, y, road):
                 _md.switch(car, loc_mode, up_mode)
                 info[INFO_MODE_SWITCHES] += 1
-            loc_mode, h_loc, need_k1 = -1, 0.0, True
+            loc_mode, h_loc, need_k1 = np.int64(-1), 0.0, True
             h = h_after if adaptive else hfixed
         elif located:
             h_loc = 0.0

@@ -59,7 +59,7 @@ from . import controlled as _ctl
 # loops) trips a pedantic scope check of Numba's SSA pass on the inlined helper
 # variables; the compiled code is checked against solve_ivp by the tests. Silence
 # that check for these variables only.
-warnings.filterwarnings("ignore", message=r"variable '_stateful_", category=NumbaIRAssumptionWarning)
+warnings.filterwarnings("ignore", message=r"variable '_(stateful|ctl)_", category=NumbaIRAssumptionWarning)
 
 KIND_SEGMENTS = 0
 KIND_TABLE2D = 1
@@ -100,11 +100,106 @@ def _law_params_ov(p):
     return lambda p: p
 
 
+# The controlled laws' segment functions, reached only in the 2-D layout: like
+# _stateful_eval (below), the 2-D layout inlines them and the 1-D layout gets a stub
+# call in a branch that is constant-false there (which LLVM drops), so the memoryless
+# integrator does not type and lower their code at every call site (compile time).
+def _inline_if_2d_at(i):
+    """Typed-inline cost model: inline only where argument ``i`` is a 2-D array."""
+
+    def model(expr, caller, callee):
+        t = caller.typemap[expr.args[i].name]
+        return isinstance(t, types.Array) and t.ndim == 2
+
+    return model
+
+
+def _is_2d(p):
+    return isinstance(p, types.Array) and p.ndim == 2
+
+
+def _ctl_nseg(kind, p):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.nseg` (2-D layout only)."""
+
+
+def _ctl_edges(kind, p, seg):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.edges` (2-D layout only)."""
+
+
+def _ctl_segment_of(kind, p, s):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.segment_of` (2-D layout only)."""
+
+
+def _ctl_switch_var(kind, p, y):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.switch_var` (2-D layout only)."""
+
+
+def _ctl_edge_values(p, seg, y):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.edge_values` (2-D layout only)."""
+
+
+def _ctl_next_segment(p, seg, down, y):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.next_segment` (2-D layout only)."""
+
+
+def _ctl_crosses_one_line(p, y0, y1):  # pragma: no cover - replaced by the overload inside compiled code
+    """:func:`.controlled.crosses_one_line` (2-D layout only)."""
+
+
+@overload(_ctl_nseg, inline=_inline_if_2d_at(1))
+def _ctl_nseg_ov(kind, p):
+    if _is_2d(p):
+        return lambda kind, p: _ctl.nseg(kind, p)
+    return lambda kind, p: 1
+
+
+@overload(_ctl_edges, inline=_inline_if_2d_at(1))
+def _ctl_edges_ov(kind, p, seg):
+    if _is_2d(p):
+        return lambda kind, p, seg: _ctl.edges(kind, p, seg)
+    return lambda kind, p, seg: (-np.inf, np.inf)
+
+
+@overload(_ctl_segment_of, inline=_inline_if_2d_at(1))
+def _ctl_segment_of_ov(kind, p, s):
+    if _is_2d(p):
+        return lambda kind, p, s: _ctl.segment_of(kind, p, s)
+    return lambda kind, p, s: 0
+
+
+@overload(_ctl_switch_var, inline=_inline_if_2d_at(1))
+def _ctl_switch_var_ov(kind, p, y):
+    if _is_2d(p):
+        return lambda kind, p, y: _ctl.switch_var(kind, p, y)
+    return lambda kind, p, y: 0.0
+
+
+@overload(_ctl_edge_values, inline=_inline_if_2d_at(0))
+def _ctl_edge_values_ov(p, seg, y):
+    if _is_2d(p):
+        return lambda p, seg, y: _ctl.edge_values(p, seg, y)
+    return lambda p, seg, y: (0.0, 0.0)
+
+
+@overload(_ctl_next_segment, inline=_inline_if_2d_at(0))
+def _ctl_next_segment_ov(p, seg, down, y):
+    if _is_2d(p):
+        return lambda p, seg, down, y: _ctl.next_segment(p, seg, down, y)
+    return lambda p, seg, down, y: seg
+
+
+@overload(_ctl_crosses_one_line, inline=_inline_if_2d_at(0))
+def _ctl_crosses_one_line_ov(p, y0, y1):
+    if _is_2d(p):
+        return lambda p, y0, y1: _ctl.crosses_one_line(p, y0, y1)
+    return lambda p, y0, y1: True
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def law_nseg(kind, p):
     """Number of segments of the law."""
     if has_state(p) and kind != KIND_SEGMENTS:
-        return _ctl.nseg(kind, p)
+        return _ctl_nseg(kind, p)
     return int(law_params(p)[0])
 
 
@@ -113,7 +208,7 @@ def law_switch_var(kind, p, y):
     """The variable whose value selects the segment (damper velocity, m/s; the
     on-off controlled laws: see :func:`.controlled.switch_var`)."""
     if has_state(p) and kind >= _ctl.FIRST_KIND:
-        return _ctl.switch_var(kind, p, y)
+        return _ctl_switch_var(kind, p, y)
     return y[1] - y[3]
 
 
@@ -159,7 +254,7 @@ def law_step_ok(kind, p, seg, y0, y1):
     if seg < 0:
         return law_slide_step_ok(kind, y0, y1)
     if has_state(p) and kind == _ctl.KIND_CLIPPED:
-        return _ctl.crosses_one_line(p, y0, y1)
+        return _ctl_crosses_one_line(p, y0, y1)
     return True
 
 
@@ -167,7 +262,7 @@ def law_step_ok(kind, p, seg, y0, y1):
 def law_edges(kind, p, seg):
     """Lower and upper edge of segment ``seg`` in the switching variable."""
     if has_state(p) and kind != KIND_SEGMENTS:
-        return _ctl.edges(kind, p, seg)
+        return _ctl_edges(kind, p, seg)
     q = law_params(p)
     n = int(q[0])
     lo = -np.inf if seg == 0 else q[2 + seg - 1]
@@ -181,7 +276,7 @@ def law_edge_values(kind, p, seg, y):
     ``g_hi > 0``; the switching variable's distances to the edges, ``s = hi`` counting as
     past (the upper edge belongs to the next segment), or kind 4's own (smooth) functions."""
     if has_state(p) and kind == _ctl.KIND_CLIPPED:
-        return _ctl.edge_values(p, seg, y)
+        return _ctl_edge_values(p, seg, y)
     lo, hi = law_edges(kind, p, seg)
     s = law_switch_var(kind, p, y)
     return s - lo, (s - hi) if s < hi else max(s - hi, 1e-300)
@@ -193,7 +288,7 @@ def law_next_segment(kind, p, seg, down, y):
     past the edge: the neighbour, except where kind 4 crosses ``v = 0`` (see
     :func:`.controlled.next_segment`)."""
     if has_state(p) and kind == _ctl.KIND_CLIPPED:
-        return _ctl.next_segment(p, seg, down, y)
+        return _ctl_next_segment(p, seg, down, y)
     return seg - 1 if down else seg + 1
 
 
@@ -202,7 +297,7 @@ def law_segment_of(kind, p, s):
     """Segment holding switching value ``s`` (edges belong to the upper segment: the
     number of kind-0 edges ``b_1..b_{n-1}`` at or below ``s``)."""
     if has_state(p) and kind != KIND_SEGMENTS:
-        return _ctl.segment_of(kind, p, s)
+        return _ctl_segment_of(kind, p, s)
     q = law_params(p)
     return np.searchsorted(q[2:int(q[0]) + 1], s, side="right")
 

@@ -168,7 +168,7 @@ def _active(car, j):
     return car[W_BLOCK + j - 1] >= 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")  # a call: inlined, locate would carry four copies of road_eval (compile time)
 def _value(car, j, tq, ts, y, road):
     """Switching variable ``j`` at time ``tq`` and state ``y``."""
     if j == 0:

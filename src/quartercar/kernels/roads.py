@@ -49,6 +49,12 @@ def table_interval(rp, off, m, inv_h, ts):
     g = min(max(g, 0), m - 2)
     if rp[off + g] <= ts < rp[off + g + 1]:
         return g
+    return _bisect(rp, off, m, ts)
+
+
+@njit(cache=True, error_model="numpy")  # a call: only uneven tables get here (compile time)
+def _bisect(rp, off, m, ts):
+    """:func:`table_interval` by bisection."""
     lo = 0
     hi = m - 1
     while hi - lo > 1:
@@ -168,22 +174,29 @@ def road_eval(rp, t, ts):
 def road_const(rp, ts):
     """``(True, x_r)`` if the road is constant over the interval between breakpoints
     that ``ts`` selects (no term varies there, as :func:`road_eval` evaluates it),
-    else ``(False, x_r(ts))``. (One exit, no early return: see :mod:`.laws` on
-    reference counts.)"""
+    else ``(False, .)``. ``x_r`` sums the terms' levels in :func:`road_eval`'s order,
+    so it is its value to the bit, without a copy of it inlined here (compile time).
+    (One exit, no early return: see :mod:`.laws` on reference counts.)"""
     flat = True
+    x = 0.0
     for i in range(int(rp[0])):
         j, kind = term_at(rp, i)
         if kind == COS_BUMP:
             t0, t1, _ = bump_of(rp, j)
             flat = flat and not (t0 <= ts < t1)
         elif kind == STEP:
-            flat = flat and step_ends(rp, j, ts)[0]
+            ends, level = step_ends(rp, j, ts)
+            flat = flat and ends
+            x += level
+        elif kind == HEAVISIDE:
+            x += jump_level(rp, j, ts)
         elif kind == SINE:
             _, _, _, t_start, t_stop = sine_of(rp, j)
             flat = flat and not (t_start <= ts < t_stop)
-        elif kind == TABLE:
-            flat = flat and table_ends(rp, j, ts)[0]
-    x, _ = road_eval(rp, ts, ts)
+        else:  # TABLE
+            ends, level = table_ends(rp, j, ts)
+            flat = flat and ends
+            x += level
     return flat, x
 
 
