@@ -328,18 +328,17 @@ def test_static_equilibrium_solves_the_static_equations():
 def test_run_progress_reports_the_simulated_time_outside_a_terminal():
     import io
 
-    from quartercar.kernels import integrator as ki
-    from quartercar.simulate import _RunProgress
+    from quartercar.progress import TimeProgress
 
-    info = np.zeros(ki.N_INFO)
+    now = [0.0]
     stream = io.StringIO()  # not a terminal: plain lines
-    with _RunProgress(info, 40.0, after=0.05, every=0.05, stream=stream):
-        info[ki.INFO_NOW] = 10.0
+    with TimeProgress(lambda: now[0], 40.0, "simulate", after=0.05, every=0.05, stream=stream):
+        now[0] = 10.0
         time.sleep(0.3)
     first = stream.getvalue().splitlines()[0]
     assert first.startswith("simulate: t = 10 of 40 s (25.0 %, "), first
     quiet = io.StringIO()
-    with _RunProgress(info, 40.0, after=5.0, stream=quiet):  # a run shorter than `after`
+    with TimeProgress(lambda: now[0], 40.0, "simulate", after=5.0, stream=quiet):  # a run shorter than `after`
         pass
     assert quiet.getvalue() == ""
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import signal
-import sys
 import threading
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +18,7 @@ from .errors import InputError, SimulationError, positive
 from .kernels import integrator as _ki
 from .kernels import laws as _laws
 from .kernels import lti as _lti
+from .progress import TimeProgress
 from .roads import Road
 from .vehicle import STANDARD_GRAVITY, QuarterCar, gravity_value
 
@@ -222,7 +222,7 @@ class SimulationResult:
         mx, mn = x.max(axis=1), x.min(axis=1)
         if t.size < 2:
             dt = 0.0
-        elif self._uniform():
+        elif self._uniform:
             dt = float(t[1] - t[0])
         else:  # given output times: each point stands for the time around it
             dt = _metrics.point_durations(t)[span]
@@ -254,17 +254,18 @@ class SimulationResult:
         out.update({k: b[k] for k in _comfort.COMFORT_METRICS if k in b})
         return out
 
+    @functools.cached_property
     def _uniform(self) -> bool:
         """True where the output times are uniformly spaced (two or more of them)."""
         dt = np.diff(self.t)
-        return bool(np.max(np.abs(dt - dt[0])) <= 1e-9 * dt[0])
+        return bool(dt.max() - dt.min() <= 1e-9 * dt[0])
 
     def _comfort_reason(self, n_samples: int, weighting: str) -> str:
         """Why the comfort metrics do not apply to a window of ``n_samples`` samples ("" if they do)."""
         t = self.t
         if t.size < 2:
             return "the run has a single output time (output='final')"
-        if not self._uniform():
+        if not self._uniform:
             return "the output times are not uniformly spaced"
         return _comfort.not_applicable((t.size - 1) / (t[-1] - t[0]), n_samples, weighting)
 
@@ -411,48 +412,6 @@ class _SigintWatcher:
 _WATCHER: _SigintWatcher | None = None
 
 
-class _RunProgress:
-    """Reports a running single-run kernel's simulated time on stderr, from a thread that
-    reads ``info[INFO_NOW]`` (the kernel writes it every step): nothing for a run that ends
-    within ``after`` s; then a tqdm bar in a terminal, elsewhere one line every ``every`` s."""
-
-    def __init__(self, info: np.ndarray, t_end: float, desc: str = "simulate", after: float = 2.0,
-                 every: float = 10.0, stream=None) -> None:
-        self.info, self.t_end, self.desc, self.after, self.every = info, t_end, desc, after, every
-        self.stream = sys.stderr if stream is None else stream
-        self.done = threading.Event()
-        self.thread = threading.Thread(target=self._report, name="quartercar-progress", daemon=True)
-
-    def __enter__(self):
-        self.thread.start()
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.done.set()
-        self.thread.join()
-
-    def _report(self) -> None:
-        t0 = time.perf_counter()
-        if self.done.wait(self.after):
-            return
-        isatty = getattr(self.stream, "isatty", None)
-        if isatty is not None and isatty():
-            from tqdm import tqdm
-
-            fmt = "{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} s simulated [{elapsed}<{remaining}]"
-            with tqdm(total=self.t_end, desc=self.desc, file=self.stream, bar_format=fmt) as bar:
-                while True:
-                    bar.update(float(self.info[_ki.INFO_NOW]) - bar.n)
-                    if self.done.wait(0.5):
-                        return
-        while True:
-            now = float(self.info[_ki.INFO_NOW])
-            print(f"{self.desc}: t = {now:.6g} of {self.t_end:.6g} s ({100.0 * now / self.t_end:.1f} %, "
-                  f"{time.perf_counter() - t0:.1f} s)", file=self.stream, flush=True)
-            if self.done.wait(self.every):
-                return
-
-
 def run_interruptible(kernel, args: tuple, info: np.ndarray) -> None:
     """Call the compiled ``kernel(*args)`` so that Ctrl-C stops it within a step.
 
@@ -573,6 +532,8 @@ def simulate(
     solver = solver or _DEFAULT_SOLVER
     if output not in ("grid", "final"):
         raise InputError(f"The parameter 'output' must be 'grid' or 'final' (got {output!r}).")
+    if not isinstance(progress, (bool, np.bool_)):
+        raise InputError(f"The parameter 'progress' must be True or False (got {progress!r}).")
     first_stored = 0  # grid points before it are not kept
     times = _UNIFORM
     if t_eval is not None:
@@ -603,10 +564,8 @@ def simulate(
     model = (car.as_array(), grav, kind, law, road.kernel_params(), road.breakpoints(), y)
     grid = (float(t_end), float(dt_out), n_out, first_stored, times)
     args = (model, grid, solver.kernel_args(), (0.0, float(t_end)), out, None, info)
-    if not isinstance(progress, (bool, np.bool_)):
-        raise InputError(f"The parameter 'progress' must be True or False (got {progress!r}).")
     if progress:
-        with _RunProgress(info, float(t_end)):
+        with TimeProgress(lambda: float(info[_ki.INFO_NOW]), float(t_end), "simulate"):
             run_interruptible(_ki.integrate, args, info)
     else:
         run_interruptible(_ki.integrate, args, info)
