@@ -382,17 +382,26 @@ def _surface_kind(kind):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _curve(p, off, n, v):
-    """``F(v)`` of the table of ``n`` points at ``p[off:]`` (velocities, n - 1 cell intercepts, n - 1
-    cell slopes), linear in the cell holding ``v`` (an end cell past the ends)."""
+def cell(p, off, n, s):
+    """Index ``i`` in ``[0, n-2]`` of the grid cell ``p[off+i] <= s < p[off+i+1]`` of the law's
+    row (clamped to the end cells): bisection for the last cell whose left point is <= s.
+    The one cell search of the tables (laws' kind 1) and the curves (kinds 10-13)."""
     lo = 0
     hi = n - 2
-    while lo < hi:  # the last cell whose left point is <= v
+    while lo < hi:
         mid = (lo + hi + 1) // 2
-        if _pv(p, off + mid) <= v:
+        if _pv(p, off + mid) <= s:
             lo = mid
         else:
             hi = mid - 1
+    return lo
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _curve(p, off, n, v):
+    """``F(v)`` of the table of ``n`` points at ``p[off:]`` (velocities, n - 1 cell intercepts, n - 1
+    cell slopes), linear in the cell holding ``v`` (an end cell past the ends)."""
+    lo = cell(p, off, n, v)
     f = _pv(p, off + n + lo) + _pv(p, off + 2 * n - 1 + lo) * v
     return 0.0 if f * v < 0.0 else f
 

@@ -36,6 +36,7 @@ from .flow import _event_values, _settle_segment, initial_segment, rhs, rhs_call
 from .folding import METRIC_NAMES as METRIC_NAMES  # the metric rows, read through this module
 from .folding import N_METRIC, emit_affine, fold_quantities, project_affine, write_metrics
 from .laws import (
+    has_state,
     law_affine,
     law_edge_values,
     law_edges,
@@ -220,7 +221,9 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     car = _md.work_car(car_in, grav)  # [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u, lift-off and stops]
     has_modes = car[_md.W_HAS] != 0.0
     events = _md.new_events()
-    ny = y_init.size
+    # a memoryless law (1-D layout) has the four states only: a constant there, so the
+    # per-state loops unroll
+    ny = 4 if not has_state(law) else y_init.size
     y = y_init.copy()
     y1 = np.empty(ny)
     yt = np.empty(ny)

@@ -323,21 +323,6 @@ def _poly_deriv(p, base, d, x):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _cell(p, off, n, s):
-    """Index ``i`` in ``[0, n-2]`` of the grid cell ``p[off+i] <= s < p[off+i+1]``
-    (clamped to the end cells)."""
-    lo = 0
-    hi = n - 2
-    while lo < hi:
-        mid = (lo + hi + 1) // 2
-        if p[0, off + mid] <= s:
-            lo = mid
-        else:
-            hi = mid - 1
-    return lo
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _table2d(p, d, v):
     """Bilinear ``F(d, v)`` of a kind-1 table (``d`` clamped, ``v`` extrapolated)."""
     nx = int(p[0, 0])
@@ -349,8 +334,8 @@ def _table2d(p, d, v):
         d = p[0, ox]
     elif d > p[0, ox + nx - 1]:
         d = p[0, ox + nx - 1]
-    i = _cell(p, ox, nx, d)
-    j = _cell(p, ov, nv, v)
+    i = _ctl.cell(p, ox, nx, d)
+    j = _ctl.cell(p, ov, nv, v)
     tx = (d - p[0, ox + i]) / (p[0, ox + i + 1] - p[0, ox + i])
     tv = (v - p[0, ov + j]) / (p[0, ov + j + 1] - p[0, ov + j])
     f00 = p[0, of + i * nv + j]
