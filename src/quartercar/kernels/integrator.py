@@ -369,11 +369,24 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
         for st in range(0 if need_k1 else 1, 7):
-            for i in range(ny):
-                stage_sum = 0.0
+            if not has_state(law):  # the four states' sums side by side, in registers (same order: same bits)
+                s0 = s1 = s2 = s3 = 0.0
                 for j in range(st):
-                    stage_sum += _A[st, j] * k[j, i]
-                yt[i] = y[i] + h_step * stage_sum
+                    a = _A[st, j]
+                    s0 += a * k[j, 0]
+                    s1 += a * k[j, 1]
+                    s2 += a * k[j, 2]
+                    s3 += a * k[j, 3]
+                yt[0] = y[0] + h_step * s0
+                yt[1] = y[1] + h_step * s1
+                yt[2] = y[2] + h_step * s2
+                yt[3] = y[3] + h_step * s3
+            else:
+                for i in range(ny):
+                    stage_sum = 0.0
+                    for j in range(st):
+                        stage_sum += _A[st, j] * k[j, i]
+                    yt[i] = y[i] + h_step * stage_sum
             if affine:
                 fa = c0 + c1 * (yt[1] - yt[3])
                 k[st, 0] = yt[1]

@@ -423,8 +423,8 @@ def _segment_force(q, seg, y):
     d = int(q[1])
     base = 2 + (n - 1) + seg * (d + 2)
     x = (y[1] - y[3]) - q[base]
-    f = 0.0
-    for k in range(d, -1, -1):
+    f = q[base + 1 + d]  # Horner from the leading coefficient: no 0 * x + c at the head of the chain
+    for k in range(d - 1, -1, -1):
         f = f * x + q[base + 1 + k]
     return f
 
