@@ -67,10 +67,10 @@ def car_reference(car, t_eval, voltage=None, c_sky=None, v_max=2.25, scale=1.0, 
     on = False  # at rest the preload force -k1 x0 makes s = -f^2 < 0: command off
     switches = []
     t, k = 0.0, 1
-    while t < t_eval[-1]:
+    while t < t_eval[-1]:  # rtol 1e-13: at 1e-10 DOP853 is itself off by 1.6e-7 at 2.25 V (SciPy 1.17.1)
         t_stop = edges[k]
         sel = (t_eval >= t) & (t_eval <= t_stop)
-        sol = solve_ivp(rhs, (t, t_stop), y, method="DOP853", rtol=1e-10, atol=1e-12, args=(on,),
+        sol = solve_ivp(rhs, (t, t_stop), y, method="DOP853", rtol=1e-13, atol=1e-15, args=(on,),
                         dense_output=True, events=None if c_sky is None else s)
         out[:, sel] = sol.sol(t_eval[sel])
         y = sol.y[:, -1].copy()
@@ -104,7 +104,8 @@ def test_constant_voltage_against_solve_ivp(voltage):
     res = _kernel(car, dampers.MRDamper(voltage))
     ref, f_ref, _ = car_reference(car, res.t, voltage=voltage)
     err, ferr = _rel_err(res, ref, f_ref)
-    assert err < 1e-7 and ferr < 1e-6, (err, ferr)
+    # reached: 8e-11 and 4.5e-9 at 0 V, 1.5e-10 and 1.7e-8 at 2.25 V
+    assert err < 1e-9 and ferr < 1e-7, (err, ferr)
 
 
 def test_scale_multiplies_the_force():
@@ -112,7 +113,7 @@ def test_scale_multiplies_the_force():
     res = _kernel(car, dampers.MRDamper(1.0, scale=0.45))
     ref, f_ref, _ = car_reference(car, res.t, voltage=1.0, scale=0.45)
     err, ferr = _rel_err(res, ref, f_ref)
-    assert err < 1e-7 and ferr < 1e-6, (err, ferr)
+    assert err < 1e-9 and ferr < 1e-7, (err, ferr)  # reached: 1.3e-10 and 1.7e-8
 
 
 def test_clipped_optimal_skyhook_against_solve_ivp():
@@ -122,8 +123,7 @@ def test_clipped_optimal_skyhook_against_solve_ivp():
     ref, f_ref, switches = car_reference(car, res.t, c_sky=2500.0, band=50.0)
     assert switches.size >= 4 and res.stats["segment_switches"] == switches.size
     err, ferr = _rel_err(res, ref, f_ref)
-    # 1e-10 up to 0.8 s; from a switch at 0.805 s on, kernel and reference part by 2e-6
-    assert err < 1e-5 and ferr < 3e-4, (err, ferr)
+    assert err < 5e-8 and ferr < 2e-6, (err, ferr)  # reached: 8.5e-9 and 2.4e-7 over 222 switches
     # the controlled damper differs from both fixed voltages
     off = _kernel(car, dampers.MRDamper(0.0))
     assert np.max(np.abs(res.body_acc - off.body_acc)) > 0.05 * np.max(np.abs(off.body_acc))
