@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import PKG_PATH
 
 import quartercar as qc
 from quartercar.errors import InputError
@@ -100,7 +102,8 @@ def test_cli_bad_road_exits_2_one_line_no_output(tmp_path, args, message):
     (tmp_path / "p.csv").write_text("distance,elevation\n0,0\n2,0.01\n1,0\n")
     out = tmp_path / "run.csv"
     p = subprocess.run([sys.executable, "-m", "quartercar", "simulate", *args, "--out", str(out)],
-                       capture_output=True, text=True, cwd=tmp_path)
+                       check=False, capture_output=True, text=True, cwd=tmp_path,
+                       env={**os.environ, "PYTHONPATH": PKG_PATH})
     assert p.returncode == 2, p.stderr
     assert message in p.stderr
     assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
