@@ -304,20 +304,21 @@ def law_segment_of(kind, p, s):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _poly(p, base, d, x):
-    """``sum_k p[0, base + k] x^k`` (Horner). The laws other than kind 0 index their
-    (1, P) parameter row in place: a row view ``p[0]`` costs an atomic reference
-    count per call."""
-    f = 0.0
-    for k in range(d, -1, -1):
-        f = f * x + p[0, base + k]
+    """``sum_k p[base + k] x^k`` of the law's parameter row in either layout, by Horner from
+    the leading coefficient (no ``0 x + c`` at the head of the chain). The laws other than
+    kind 0 index their (1, P) parameter row in place: a row view ``p[0]`` costs an atomic
+    reference count per call."""
+    f = _ctl._pv(p, base + d)
+    for k in range(d - 1, -1, -1):
+        f = f * x + _ctl._pv(p, base + k)
     return f
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _poly_deriv(p, base, d, x):
     """Derivative of :func:`_poly` with respect to ``x``."""
-    g = 0.0
-    for k in range(d, 0, -1):
+    g = d * p[0, base + d]
+    for k in range(d - 1, 0, -1):
         g = g * x + k * p[0, base + k]
     return g
 
@@ -422,11 +423,7 @@ def _segment_force(q, seg, y):
     n = int(q[0])
     d = int(q[1])
     base = 2 + (n - 1) + seg * (d + 2)
-    x = (y[1] - y[3]) - q[base]
-    f = q[base + 1 + d]  # Horner from the leading coefficient: no 0 * x + c at the head of the chain
-    for k in range(d - 1, -1, -1):
-        f = f * x + q[base + 1 + k]
-    return f
+    return _poly(q, base + 1, d, (y[1] - y[3]) - q[base])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
