@@ -77,19 +77,18 @@ def steps():
     law = dampers.Linear(1000.0)
     hyst = dampers.Maxwell([0.0, 1000.0], 1e5)
     mem = [law, dampers.Polynomial([0.0, 1000.0])]
-    yield "integrate 1-D store (simulate linear)", lambda: qc.simulate(car, law, road, t_end=0.5)
-    yield "integrate 2-D store (simulate Maxwell)", lambda: qc.simulate(car, hyst, road, t_end=0.5)
+    yield "integrate 1-D, both modes (simulate linear)", lambda: qc.simulate(car, law, road, t_end=0.5)
+    yield "integrate 2-D, both modes (simulate Maxwell)", lambda: qc.simulate(car, hyst, road, t_end=0.5)
     yield "road_eval_many", lambda: road.displacement(np.linspace(0.0, 1.0, 5))
     yield "state matrices", lambda: car.state_matrices(1000.0)
     yield "drive 1-D", lambda: dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
     yield "drive 2-D", lambda: dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
-    yield "batch 1-D metrics (+ integrate 1-D metrics)", lambda: batch.run_packed(batch.pack(car, mem, road), 0.5)
-    yield "batch 2-D metrics (+ integrate 2-D metrics)", lambda: batch.run_packed(batch.pack(car, [hyst, hyst], road),
-                                                                                  0.5)
-    yield "batch 1-D store", lambda: batch.run_packed(batch.pack(car, mem, road), 0.5, store=True, metrics=False)
-    yield "batch 2-D store", lambda: batch.run_packed(batch.pack(car, [hyst, hyst], road), 0.5, store=True,
-                                                      metrics=False)
-
+    yield "batch 1-D (links integrate 1-D)", lambda: batch.run_packed(batch.pack(car, mem, road), 0.5)
+    yield "batch 2-D (links integrate 2-D)", lambda: batch.run_packed(batch.pack(car, [hyst, hyst], road), 0.5)
+    yield "batch 1-D store (nothing new)", lambda: batch.run_packed(batch.pack(car, mem, road), 0.5, store=True,
+                                                                    metrics=False)
+    yield "batch 2-D store (nothing new)", lambda: batch.run_packed(batch.pack(car, [hyst, hyst], road), 0.5,
+                                                                    store=True, metrics=False)
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -218,8 +218,7 @@ def test_crossing_instant_against_expm_and_brentq(dt_out):
     out = np.empty((ki.N_OUT, 2001))
     yk = y.copy()
     kb, _, t_new, direction = lb.advance_bands(ca, grav, c0, c1, x0, 0, np.empty((4, 1)), mats, work, cw, lo, hi, yk,
-                                              0.0, 2.0, 0, out.shape[1], dt_out, False, 2.0, 0.0, 2.0, 0, out, None,
-                                              fold)
+                                              0.0, 2.0, 0, out.shape[1], dt_out, False, 2.0, 0.0, 2.0, 0, out, fold)
     assert direction == (1 if edge == hi else -1)
     assert t_new == pytest.approx(t_ref, abs=1e-13)
     np.testing.assert_allclose(yk, scipy.linalg.expm(a * t_new) @ e0 + y_eq, rtol=0, atol=1e-13)

@@ -284,11 +284,11 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
         g_out = out if idx is None or not store else rows(out)
         ng = n if idx is None else idx.size
         if metrics:
-            _run_blocks(args + (None, g_acc, g_info), ng)
+            _run_blocks(args + (np.empty((ng, _ki.N_OUT, 0)), g_acc, g_info), ng)
         else:
             g_acc[:] = np.nan
         if store:  # the histories: a run in the storing mode (the same steps as the metrics run)
-            _run_blocks(args + (g_out, None, np.zeros_like(g_info) if metrics else g_info), ng)
+            _run_blocks(args + (g_out, np.empty((ng, 0, 4)), np.zeros_like(g_info) if metrics else g_info), ng)
         if idx is not None:
             acc[idx], info[idx] = g_acc, g_info
             if store:

@@ -23,10 +23,11 @@ import time
 
 import numpy as np
 
-# The entry points split in two parts of about equal compile time, run by two
-# processes at once; a last pass in one process then loads both and compiles the
-# storing batch kernels on top of them.
-PARTS = ("single", "batch-metrics")
+# One compiled integrator per parameter layout (the storing and the metrics-only
+# modes share it), and the 2-D layout's, with every stateful law inlined, takes
+# the longest: two processes at once compile one layout each, the 1-D one with the
+# rest; a last pass in one process then loads both (and compiles what failed).
+PARTS = ("memoryless", "stateful")
 
 
 def precompile(part: str = "all") -> dict[str, int]:
@@ -34,10 +35,11 @@ def precompile(part: str = "all") -> dict[str, int]:
 
     Parameters
     ----------
-    part : {"all", "single", "batch-metrics"}
-        ``"single"``: :func:`~quartercar.simulate`, roads and the damper rig;
-        ``"batch-metrics"``: the metrics-only batch kernels; ``"all"``: both and
-        the storing batch kernels.
+    part : {"all", "memoryless", "stateful"}
+        ``"memoryless"``: the kernels of the 1-D parameter layout (memoryless laws:
+        :func:`~quartercar.simulate`, batches), roads, the linear model's matrices
+        and the damper rig; ``"stateful"``: those of the 2-D layout (laws with a
+        state or a table); ``"all"``: both.
 
     Returns
     -------
@@ -55,26 +57,24 @@ def precompile(part: str = "all") -> dict[str, int]:
     road = roads.paper_bump()
     law = dampers.Linear(1000.0)
     hyst = dampers.Maxwell([0.0, 1000.0], 1e5)  # laws with a state or a table: 2-D parameter layout
-    if part in ("all", "single"):
-        # simulate(): the storing single-run kernel, for both parameter layouts
-        simulate(car, law, road, t_end=0.5)
-        simulate(car, hyst, road, t_end=0.5)
-        # Road.displacement / velocity
-        road.displacement(np.linspace(0.0, 1.0, 5))
-        # the linear model's matrices (the kernels' Eq. 6-7)
-        car.state_matrices(1000.0)
-        # the virtual damper rig and the identification of hysteretic laws
+    layouts = []
+    if part in ("all", "memoryless"):
+        layouts.append((law, [law, dampers.Polynomial([0.0, 1000.0])]))
+        road.displacement(np.linspace(0.0, 1.0, 5))  # Road.displacement / velocity
+        car.state_matrices(1000.0)  # the linear model's matrices (the kernels' Eq. 6-7)
+        # the virtual damper rig and the identification of hysteretic laws (small: with this part)
         dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
         dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
-    # simulate_batch / sweeps: the metrics-only and the storing batch kernels, both
-    # layouts (through run_packed, as simulate_batch does, which would also need pandas
-    # in the build environment for its frame of metrics)
-    for laws in ([law, dampers.Polynomial([0.0, 1000.0])], [hyst, hyst]):
+    if part in ("all", "stateful"):
+        layouts.append((hyst, [hyst, hyst]))
+    for single, laws in layouts:
+        simulate(car, single, road, t_end=0.5)  # simulate(): the integrator, storing
+        # simulate_batch / sweeps, through run_packed as simulate_batch calls it (which would
+        # also need pandas in the build environment for its frame of metrics): the same
+        # integrator inside the batch loop, in both modes
         packed = batch.pack(car, laws, road)
-        if part in ("all", "batch-metrics"):
-            batch.run_packed(packed, 0.5)
-        if part == "all":
-            batch.run_packed(packed, 0.5, store=True, metrics=False)
+        batch.run_packed(packed, 0.5)
+        batch.run_packed(packed, 0.5, store=True, metrics=False)
     return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
                                                     kdyno.drive)}
 

@@ -62,6 +62,7 @@ MAX_GRID_POINTS = 10**9
 #: most memory for stored time histories (one run, or a whole batch), bytes
 MAX_OUTPUT_BYTES = 2 * 1024**3
 _UNIFORM = np.empty(0)  # the kernel's t_eval of a uniform grid
+_NO_METRICS = np.empty((0, 4))  # the kernel's metrics_out in the storing mode (not touched)
 
 
 @dataclass(frozen=True)
@@ -563,7 +564,7 @@ def simulate(
     info = np.zeros(_ki.N_INFO)
     model = (car.as_array(), grav, kind, law, road.kernel_params(), road.breakpoints(), y)
     grid = (float(t_end), float(dt_out), n_out, first_stored, times)
-    args = (model, grid, solver.kernel_args(), (0.0, float(t_end)), out, None, info)
+    args = (model, grid, solver.kernel_args(), (0.0, float(t_end)), out, _NO_METRICS, info)
     if progress:
         with TimeProgress(lambda: float(info[_ki.INFO_NOW]), float(t_end), "simulate"):
             run_interruptible(_ki.integrate, args, info)

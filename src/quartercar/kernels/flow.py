@@ -13,7 +13,6 @@ from .laws import (
     law_edge_values,
     law_edges,
     law_eval,
-    law_force,
     law_segment_of,
     law_slide_force,
     law_switch_rate,
@@ -80,8 +79,8 @@ def _event_values(t, ts, y, car, grav, kind, law, seg, road, work):
     j = -seg - 1
     f, tyre, _ = rhs_call(t, ts, y, car, grav, kind, law, seg, road, work)
     fa = fb = 0.0
-    for e in range(2):  # the forces on both sides of edge j (one inlined call: compile time)
-        fe = law_force(kind, law, j + e, y)
+    for e in range(2):  # the forces on both sides of edge j (the law's force in j + e; a call: compile time)
+        fe, _, _ = rhs_call(t, ts, y, car, grav, kind, law, j + e, road, work)
         if e == 0:
             fa = fe
         else:

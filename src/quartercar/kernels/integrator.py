@@ -42,6 +42,7 @@ from .laws import (
     law_edges,
     law_next_segment,
     law_nseg,
+    law_params,
     law_step_ok,
 )
 from .lti import accelerations, stays_in_segment, tyre_force, write_row
@@ -198,15 +199,13 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         :mod:`.lti_bands`; sliding modes step, and so do output times ``t_eval``).
     window : tuple ``(w0, w1)``
         Metric window, s.
-    out, metrics_out : two modes (arguments, not a tuple: see below). Storing: ``out`` an array (N_OUT, n_out - k_store)
-        and ``metrics_out = None``: write the grid points ``k >= k_store`` into ``out``.
-        Metrics only: ``out = None`` and ``metrics_out`` an array (N_METRIC, 4):
-        accumulate the max, min, sum of squares and (row 0 only) count of the
-        METRIC_NAMES quantities in the window. The mode is decided when Numba
-        compiles: one specialisation per mode, each without the other's code
-        (so neither pays for the other). Numba drops a branch only when it
-        tests an argument that is None, so each mode's code sits under a test
-        of the argument that is None in the other mode.
+    out, metrics_out : two modes, told apart by ``out``. Storing: ``out`` (N_OUT, n_out - k_store),
+        at least one column: write the grid points ``k >= k_store`` into it (``metrics_out``,
+        any (., 4) array, is not touched). Metrics only: ``out`` (N_OUT, 0) and
+        ``metrics_out`` (N_METRIC, 4): accumulate the max, min, sum of squares and (row 0
+        only) count of the METRIC_NAMES quantities in the window. The mode is a run-time
+        flag, so both modes share one compiled specialisation per parameter layout (a
+        specialisation per mode doubled the install's compile time).
     info : (N_INFO,) status, failure time, failing component, step counters; a
         non-zero ``info[INFO_ABORT]`` (set from another thread) stops the run with
         STATUS_ABORTED. A state beyond the LIMIT_* bounds stops it with
@@ -218,6 +217,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     rtol, atol, hmax, hfixed, max_steps, exact = tolerances
     w0, w1 = window
     has_times = t_eval.size > 0
+    store = out.shape[1] > 0  # else metrics only
     car = _md.work_car(car_in, grav)  # [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u, lift-off and stops]
     has_modes = car[_md.W_HAS] != 0.0
     events = _md.new_events()
@@ -337,14 +337,14 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                     band_ready[seg] = True
                 kb, n_pts, t_new, sdir = advance_bands(car, grav, c0, c1, xc, n_phasors, phasors, band_mats[seg],
                                                        band_work, band_cw, lo, hi, y, t, t_x, k_out, n_out, dt_out,
-                                                       last, t_end, w0, w1, k_store, out, metrics_out, fold)
+                                                       last, t_end, w0, w1, k_store, out, fold)
             elif n_phasors >= 0:
                 kb, n_pts = lti_advance(car, grav, (c0, c1, xc), (n_phasors, phasors), y, (t, t_x, k_out, last), grid,
-                                        window, out, metrics_out, fold)
+                                        window, out, fold)
             if kb >= 0:
                 k_out = kb
                 n_folded += n_pts
-                if has_modes and metrics_out is not None:
+                if has_modes and not store:
                     _md.count_events(events, car, n_pts, dt_out)
                 if not _check_state(t_new, ts, y, car, grav, kind, law, seg, road, work, info):
                     return
@@ -537,7 +537,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         # coefficients are that map of the dense-output coefficients (equal to the
         # right-hand side at the interpolated state up to rounding). Folded per step
         # by emit_affine instead of a right-hand-side evaluation per grid point.
-        if metrics_out is not None and affine and not has_times and k_out < n_out and (k_out * dt_out < t1 or last):
+        if not store and affine and not has_times and k_out < n_out and (k_out * dt_out < t1 or last):
             project_affine(metric_poly, 0, y, 1.0, c0, c1, x0, car, grav)
             project_affine(metric_poly, 1, r2, 0.0, c0, c1, x0, car, grav)
             project_affine(metric_poly, 2, r3, 0.0, c0, c1, x0, car, grav)
@@ -557,31 +557,44 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             tg = t_eval[k_out] if has_times else k_out * dt_out
             if tg >= t1 and not (last and tg <= t_end + 1e-9 * dt_out):
                 break
-            theta = min((tg - t) * inv_hs, 1.0)
-            if out is None:
-                skip = not (w0 <= tg <= w1)
-            else:
-                skip = k_out < k_store
-            if skip:
+            if has_state(law):  # one body for both modes: the stateful laws' code inlined at one site (compile time)
+                if (k_out >= k_store) if store else (w0 <= tg <= w1):
+                    theta = min((tg - t) * inv_hs, 1.0)
+                    _dense(theta, y, r2, r3, r4, r5, yt)
+                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law, seg, road, work)
+                    if store:
+                        write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
+                        if has_modes:
+                            out[12, k_out - k_store] = 0.0 if car[_md.W_SEG] != 0.0 else 1.0
+                            out[13, k_out - k_store] = _md.stop_force(car, yt[0] - yt[2])
+                    else:
+                        fold_quantities(fold, work[1], yt[0], yt[0] - yt[2], work[3], tyre, f, yt[1] - yt[3])
+                        n_folded += 1.0
                 k_out += 1
                 continue
-            _dense(theta, y, r2, r3, r4, r5, yt)
-            f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law, seg, road, work)
-            if out is not None:
-                write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
-                if has_modes:
-                    out[12, k_out - k_store] = 0.0 if car[_md.W_SEG] != 0.0 else 1.0
-                    out[13, k_out - k_store] = _md.stop_force(car, yt[0] - yt[2])
+            # memoryless: a body per mode (one shared by both cost the storing loop about 8 ns a point);
+            # law_params(law) is law there, and in the 2-D layout (where this is dead code) its 1-D row
+            # keeps the stateful laws' code from being typed and inlined twice more (compile time)
+            if store:
+                if k_out >= k_store:
+                    theta = min((tg - t) * inv_hs, 1.0)
+                    _dense(theta, y, r2, r3, r4, r5, yt)
+                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work)
+                    write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
+                    if has_modes:
+                        out[12, k_out - k_store] = 0.0 if car[_md.W_SEG] != 0.0 else 1.0
+                        out[13, k_out - k_store] = _md.stop_force(car, yt[0] - yt[2])
                 k_out += 1
                 continue
-            if metrics_out is None:  # (never true here: lets Numba drop the folding from the storing mode)
-                k_out += 1
-                continue
-            # metrics folded in memory: as loop-carried scalars they would spill registers
-            fold_quantities(fold, work[1], yt[0], yt[0] - yt[2], work[3], tyre, f, yt[1] - yt[3])
-            n_folded += 1.0
+            if w0 <= tg <= w1:
+                theta = min((tg - t) * inv_hs, 1.0)
+                _dense(theta, y, r2, r3, r4, r5, yt)
+                f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work)
+                # metrics folded in memory: as loop-carried scalars they would spill registers
+                fold_quantities(fold, work[1], yt[0], yt[0] - yt[2], work[3], tyre, f, yt[1] - yt[3])
+                n_folded += 1.0
             k_out += 1
-        if has_modes and metrics_out is not None:
+        if has_modes and not store:
             _md.count_events(events, car, n_folded - n_before, dt_out)
         t = t1
         for i in range(ny):
@@ -612,7 +625,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         elif adaptive:
             h = max(h, h_step * fac)  # a clipped step: keep the larger proposal
     info[INFO_T] = t
-    if metrics_out is not None:
+    if not store:
         for q in range(N_METRIC):
             write_metrics(metrics_out, q, fold[0, q], fold[1, q], fold[2, q])
         metrics_out[0, 3] = n_folded
@@ -628,9 +641,9 @@ def integrate_batch(model, ny, grid, tolerances, window, out, metrics_out, info,
     :func:`integrate` (without ``t_eval``: a batch outputs on uniform grids) with a
     leading axis of length ``N`` on every member; ``tolerances`` is shared;
     ``ny[i]`` is the state size of variant ``i`` (rows of ``y_init`` are padded);
-    ``info`` is (N, N_INFO). The mode is that of :func:`integrate`: either ``out``
-    (N, N_OUT, m) and ``metrics_out = None`` (storing), or ``out = None`` and
-    ``metrics_out`` (N, N_METRIC, 4) (metrics only).
+    ``info`` is (N, N_INFO). The mode is that of :func:`integrate`: ``out`` (N, N_OUT,
+    m), ``m >= 1``, stores; ``out`` (N, N_OUT, 0) and ``metrics_out`` (N, N_METRIC, 4)
+    folds the metrics only (``metrics_out`` has N rows in either mode).
 
     It releases the GIL: :func:`quartercar.batch.run_packed` runs blocks of
     variants on a pool of threads.
@@ -646,9 +659,4 @@ def integrate_batch(model, ny, grid, tolerances, window, out, metrics_out, info,
         model_i = (car[i], grav[i], kind[i], law[i], road[i], breaks[i], y_init[i, : ny[i]])
         grid_i = (t_end[i], dt_out[i], n_out[i], k_store[i], uniform)
         window_i = (w0[i], w1[i])
-        # each call under a test of the argument that is None in the other mode
-        # (Numba drops a branch only on such a test)
-        if metrics_out is not None:
-            integrate(model_i, grid_i, tolerances, window_i, None, metrics_out[i], info[i])
-        if out is not None:
-            integrate(model_i, grid_i, tolerances, window_i, out[i], None, info[i])
+        integrate(model_i, grid_i, tolerances, window_i, out[i], metrics_out[i], info[i])

@@ -450,9 +450,3 @@ def law_eval(kind, p, seg, y):
         return _stateful_eval(kind, p, seg, y)
     return _segment_force(law_params(p), seg, y), (0.0, 0.0, 0.0)
 
-
-@njit(cache=True, error_model="numpy", inline="always")
-def law_force(kind, p, seg, y):
-    """Damper force (N, positive in rebound) in segment ``seg`` at state ``y``."""
-    f, _ = law_eval(kind, p, seg, y)
-    return f

@@ -324,7 +324,7 @@ def grid_start(a, e, t, k_out, dt_out):
 
 
 @njit(cache=True, error_model="numpy")
-def emit_flat(car, grav, c0, c1, x0, a, y_eq, e, t, k_out, kb, grid, window, out, metrics_out, fold):
+def emit_flat(car, grav, c0, c1, x0, a, y_eq, e, t, k_out, kb, grid, window, out, fold):
     """Emit the grid points ``[k_out, kb)`` (``kb > k_out``) of a stretch on a flat road (``x_r = x0``)
     that starts at ``t`` with the deviation ``e`` from the equilibrium ``y_eq`` of the
     system matrix ``a`` (force ``c0 + c1 v``): ``e_j = Phi^j e_0``, ``Phi = exp(A dt_out)``.
@@ -337,7 +337,8 @@ def emit_flat(car, grav, c0, c1, x0, a, y_eq, e, t, k_out, kb, grid, window, out
     w0, w1 = window
     q = np.empty(fold.shape[1])
     phi, ej = grid_start(a, e, t, k_out, dt_out)
-    if out is not None:
+    store = out.shape[1] > 0  # else metrics only (see .integrator.integrate)
+    if store:
         w4 = np.empty(4)
         yj = np.empty(4)
         for k in range(k_out, kb):
@@ -348,7 +349,7 @@ def emit_flat(car, grav, c0, c1, x0, a, y_eq, e, t, k_out, kb, grid, window, out
                 write_row(out, k - k_store, k * dt_out, x0, yj, q[0], q[3], f, tyre)
             _mv(phi, ej, w4)
             _copy(w4, ej)
-    if metrics_out is not None:
+    else:
         ka = _first_at_or_after(k_out, kb, dt_out, w0)
         n = _first_after(ka, kb, dt_out, w1) - ka
         if n > 0:

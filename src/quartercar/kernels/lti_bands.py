@@ -261,14 +261,14 @@ def _crossing(work, m, n_ph, cw, h, edge, up, th_b):
 
 @njit(cache=True, error_model="numpy")
 def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, y, t, t_x, k_out, n_out, dt_out, last,
-                  t_end, w0, w1, k_store, out, metrics_out, fold):
+                  t_end, w0, w1, k_store, out, fold):
     """Advance ``y`` (4,) exactly from ``t`` in the band ``lo <= v < hi`` (force ``c0 + c1 v``) until
     ``t_x`` or the first crossing of an edge, whichever is first, and emit the grid points before it.
 
     The road is ``x0`` plus the ``n_ph`` phasors ``phasors`` of :func:`.roads.road_phasors`
     (0: flat). ``mats`` is :func:`band_matrices` of ``c1``; ``work`` (W_ROWS, W_COLS) and ``cw``
     (n_ph or more, 8; complex) are scratch.
-    The modes (``out``/``metrics_out``), the grid and the window are those of :func:`.lti_times.advance`.
+    The modes (``out`` with columns or without), the grid and the window are those of :func:`.lti_times.advance`.
 
     Returns ``(next grid index, points folded, t_new, direction)``: ``y`` becomes the state at
     ``t_new``; direction 0: no crossing (``t_new = t_x``); +1 or -1: ``v`` crossed ``hi`` upward
@@ -276,6 +276,7 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
     ``(-1, 0, t, 0)`` and ``y`` unchanged if a phasor meets an undamped resonance or turns by more
     than SAMPLE_NORM radians between samples (the caller then steps).
     """
+    store = out.shape[1] > 0  # else metrics only
     n_sub, hs, alpha = sample_spacing(car, c1, dt_out)
     a = mats[0]
     d_eq, xu_eq = static_equilibrium(car, grav, c0, x0)
@@ -366,10 +367,10 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
                         f = c0 + c1 * vb
                         tyre = tyre_force(car, x0, 0.0, yb2, yb3)
                         acc_s, acc_u = accelerations(car, grav, dd, tyre, f)
-                        if out is not None:
+                        if store:
                             if k >= k_store:
                                 write_row(out, k - k_store, tg, x0, (yb0, yb1, yb2, yb3), acc_s, acc_u, f, tyre)
-                        if metrics_out is not None and w0 <= tg <= w1:
+                        if not store and w0 <= tg <= w1:
                             fold_quantities(fold, acc_s, yb0, dd, acc_u, tyre, f, vb)
                             n_pts += 1.0
                         k_out = k + 1
@@ -492,10 +493,10 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
                 f = c0 + c1 * vb
                 tyre = tyre_force(car, xr, xrd, yb2, yb3)
                 acc_s, acc_u = accelerations(car, grav, dd, tyre, f)
-                if out is not None:
+                if store:
                     if k >= k_store:
                         write_row(out, k - k_store, tg, xr, (yb0, yb1, yb2, yb3), acc_s, acc_u, f, tyre)
-                if metrics_out is not None and w0 <= tg <= w1:
+                if not store and w0 <= tg <= w1:
                     fold_quantities(fold, acc_s, yb0, dd, acc_u, tyre, f, vb)
                     n_pts += 1.0
                 k_out = k + 1
