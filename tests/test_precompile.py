@@ -86,10 +86,9 @@ def test_installed_package_ships_the_compiled_kernels():
         pytest.skip("quartercar is imported from a source tree, not from an installed wheel")
     names = {Path(str(f)).name for f in files if "kernels/__pycache__" in str(f).replace("\\", "/")}
     # compiled signatures (one data file each) that the build must have shipped: the
-    # single run in both parameter layouts and, as callees, both batch modes; the
-    # batch kernel in both modes and layouts; the road; the rig in both layouts
-    # (the first build shipped 3 and 1 of the first two: the batch part had failed)
-    for entry, n_sigs in (("integrator.integrate-", 4), ("integrator.integrate_batch-", 4),
+    # integrator in both parameter layouts (each serves both modes, single runs and
+    # batches); the batch kernel in both layouts; the road; the rig in both layouts
+    for entry, n_sigs in (("integrator.integrate-", 2), ("integrator.integrate_batch-", 2),
                           ("roads.road_eval_many-", 1), ("dyno.drive-", 2)):
         data = [n for n in names if n.startswith(entry) and n.endswith(".nbc")]
         assert len(data) >= n_sigs, f"the wheel has {len(data)} compiled signatures of {entry} (expected {n_sigs})"
