@@ -3,7 +3,8 @@
 ``pip install`` runs this once, while it builds the package (``setup.py``), so
 the compiled code ships inside the installed package and a user's first
 :func:`~quartercar.simulate` loads it in about half a second instead of
-compiling it (about 36 s). Run it yourself after an editable install, or on a
+compiling it (about 1.5 minutes on 2 cores for a memoryless law, 3.5 more for the
+first law with a state). Run it yourself after an editable install, or on a
 machine with another CPU type (Numba keys its cache on the CPU and its features
 and then compiles afresh)::
 
