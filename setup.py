@@ -29,8 +29,8 @@ class BuildPyPrecompiled(build_py):
         env = dict(os.environ)
         env.pop("NUMBA_CACHE_DIR", None)  # the cache must land next to the sources
         env["PYTHONPATH"] = os.pathsep.join(p for p in (os.path.abspath(self.build_lib), env.get("PYTHONPATH")) if p)
-        print("quartercar: compiling the kernels (about 3 to 4 minutes on 2 cores; QUARTERCAR_NO_PRECOMPILE=1 skips it)",
-              file=sys.stderr, flush=True)
+        print("quartercar: compiling the kernels (about 3 to 4 minutes on 2 cores; "
+              "QUARTERCAR_NO_PRECOMPILE=1 skips it)", file=sys.stderr, flush=True)
         proc = subprocess.Popen([sys.executable, "-m", "quartercar.precompile"], env=env)
         with _terminal() as tty:
             t0 = time.monotonic()

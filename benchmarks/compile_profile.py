@@ -90,6 +90,7 @@ def steps():
     yield "batch 2-D store (nothing new)", lambda: batch.run_packed(batch.pack(car, [hyst, hyst], road), 0.5,
                                                                     store=True, metrics=False)
 
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--top", type=int, default=0, help="also list the N functions with the most front-end time")
