@@ -41,9 +41,9 @@ def advance(car, grav, law, road, y, stretch, grid, window, out, fold):
     empty for the uniform grid). As the integrator's modes: ``out`` with columns writes
     the points ``k >= k_store`` into ``out``; ``out`` with none folds those in the window
     ``[w0, w1]`` into ``fold`` (max, min, sum of squares per METRIC_NAMES quantity;
-    the integrator's ``metrics_out`` is not passed here). Returns ``(next output index, number of points folded)``; ``y``
-    becomes the state at ``t_b``. Returns ``(-1, 0)`` and leaves ``y`` alone if a phasor
-    meets an undamped resonance.
+    the integrator's ``metrics_out`` is not passed here). Returns ``(next output index,
+    number of points folded)``; ``y`` becomes the state at ``t_b``. Returns ``(-1, 0)``
+    and leaves ``y`` alone if a phasor meets an undamped resonance.
     """
     c0, c1, x0 = law
     n_phasors, phasors = road
@@ -65,11 +65,11 @@ def advance(car, grav, law, road, y, stretch, grid, window, out, fold):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _emit_point(car, grav, c0, c1, xr, xrd, yj, tg, kk, out, fold, q):
-    """Write (storing mode, column ``kk`` of ``out``) or fold (metrics only) the output point
+def _emit_point(car, grav, c0, c1, xr, xrd, yj, tg, kk, store, out, fold, q):
+    """Write (``store``: column ``kk`` of ``out``) or fold (metrics only) the output point
     at time ``tg``: state ``yj``, road ``(x_r, x_r')``."""
     f, tyre = _quantities_r(yj, car, grav, c0, c1, xr, xrd, q)
-    if out.shape[1] > 0:  # storing, else metrics only (see .integrator.integrate)
+    if store:
         write_row(out, kk, tg, xr, yj, q[0], q[3], f, tyre)
     else:
         for r in range(q.size):
@@ -112,7 +112,7 @@ def _emit_forced(car, grav, law, road, a, y_eq, yps, eh, t, k_out, kb, grid, win
                 yj[i] += (yps[m, i] * zm).real
             z[m] = zm * rot[m]
         if (k >= k_store) if store else (w0 <= tg <= w1):
-            _emit_point(car, grav, c0, c1, xr, xrd, yj, tg, k - k_store, out, fold, q)
+            _emit_point(car, grav, c0, c1, xr, xrd, yj, tg, k - k_store, store, out, fold, q)
             if not store:
                 n_pts += 1.0
         _mv(phi, ej, w4)
@@ -150,7 +150,7 @@ def _emit_at_times(car, grav, law, road, a, y_eq, yps, eh, stretch, grid, window
             xr, xrd = _phasor_part(n_phasors, phasors, yps, tg, ypr)
             for i in range(4):
                 yj[i] = w4[i] + y_eq[i] + ypr[i]
-            _emit_point(car, grav, c0, c1, x0 + xr, xrd, yj, tg, k - k_store, out, fold, q)
+            _emit_point(car, grav, c0, c1, x0 + xr, xrd, yj, tg, k - k_store, store, out, fold, q)
             if not store:
                 n_pts += 1.0
         k += 1
