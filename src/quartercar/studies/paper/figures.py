@@ -151,7 +151,8 @@ def _stacked_histories(results: dict, quantities, size, title: str, t_max: float
     axes[0].legend(fontsize=8)
     axes[0].set_title(title)
     axes[-1].set_xlim(0, t_max)
-    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.07, top=0.95, hspace=0.12)
+    # left margin for the three-line labels ("Unsprung mass / acceleration / [m/s^2]") at 8 pt
+    fig.subplots_adjust(left=0.14, right=0.97, bottom=0.07, top=0.95, hspace=0.12)
     return fig, axes
 
 
