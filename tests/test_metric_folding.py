@@ -82,3 +82,25 @@ def test_affine_steps_are_taken():
     rp = pack([car], [lp], road).road[0]
     assert ki.road_const.py_func(rp, 2.0) == (True, 0.0)  # between the bumps
     assert not ki.road_const.py_func(rp, 0.6)[0]  # on the first bump
+
+
+@pytest.mark.parametrize("store_from, runs", [(0.2, 1), (1.0, 2)])
+def test_storing_batch_folds_its_histories(monkeypatch, store_from, runs):
+    """With ``store=True`` the metrics come from the stored histories (one kernel run) when they
+    cover the window, and from a second, metrics-only run when they start after it; either way
+    the metrics-only batch's numbers, to rounding."""
+    import quartercar.batch as qb
+
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    laws = [qc.dampers.Linear(1500.0), qc.dampers.Piecewise.paper(643.0), qc.dampers.Polynomial.paper(),
+            qc.dampers.Maxwell.paper(k_h=2e5)]
+    window = (0.5, 3.0)
+    ref = qc.simulate_batch(car, laws, road, 4.0, window=window).metrics
+    calls = []
+    real = qb._run_blocks
+    monkeypatch.setattr(qb, "_run_blocks", lambda args, n: (calls.append(args[-3].shape), real(args, n))[1])
+    got = qc.simulate_batch(car, laws, road, 4.0, window=window, store=True, store_from=store_from).metrics
+    assert len(calls) == runs * 2  # a kernel call per parameter layout (memoryless and stateful laws) and run
+    for c in ref.columns:
+        scale = np.abs(ref[c]).max()
+        assert np.allclose(got[c], ref[c], rtol=1e-12, atol=1e-12 * scale), c

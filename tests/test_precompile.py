@@ -13,9 +13,10 @@ import quartercar
 
 _REPORT = """
 import json
-from quartercar.kernels import dyno as kd, integrator as ki, roads as kr
+from quartercar.kernels import dyno as kd, folding as kf, integrator as ki, roads as kr
 print(json.dumps({d.__name__: sorted(map(str, d.signatures))
-                  for d in (ki.integrate, ki.integrate_batch, kr.road_eval_many, kd.drive)}))
+                  for d in (ki.integrate, ki.integrate_batch, kr.road_eval_many, kd.drive, kf.fold_histories,
+                            kf.last_outside)}))
 """
 
 # every law kind, every road kind, both initial states, gravity, the fixed-step
@@ -44,6 +45,8 @@ qc.simulate_batch(car, laws, roads[0], t_end=0.3)
 qc.simulate_batch(car, laws, roads[1], t_end=0.3, store=True, store_from=0.1)
 qc.simulate_batch(car, laws[:2], roads[0], t_end=0.3, store=True, metrics=False)
 qc.simulate_batch(car, laws[0], roads, t_end=0.3, on_error="nan")
+qc.simulate_batch(car, laws[:2], roads[0], t_end=1.2, dt_out=2e-3, metrics=["a_w", "rms_body_acc"])
+qc.simulate(car, laws[0], roads[0], t_end=0.3, t_eval=[0.0, 0.1, 0.25]).metrics()
 frequency.stepped_sine(car, laws[3], [1.0, 2.0], samples_per_period=32, measure_periods=2, min_settle_periods=2)
 for law in laws:
     dyno.sine_test(law, 0.02, 1.5, samples_per_cycle=100)

@@ -1,5 +1,6 @@
-"""``SimulationResult.metrics()`` (all quantities reduced at once) equals the definitions of
-:mod:`quartercar.metrics` applied quantity by quantity, to the bit."""
+"""``SimulationResult.metrics()`` (one compiled pass over the stored rows) equals the definitions
+of :mod:`quartercar.metrics` applied quantity by quantity: the peaks and the settling time to the
+bit, the RMS to rounding (its sum of squares runs in four interleaved partial sums, NumPy's pairwise)."""
 
 import numpy as np
 import pytest
@@ -15,7 +16,8 @@ def test_metrics_equal_the_definitions(car, road, window):
     mask = M.window_mask(r.t, window)
     for q in M.QUANTITIES:
         x = getattr(r, q)[mask]
-        assert (m[f"peak_{q}"], m[f"peak_abs_{q}"], m[f"rms_{q}"]) == (M.peak(x), M.peak_abs(x), M.rms(x)), q
+        assert (m[f"peak_{q}"], m[f"peak_abs_{q}"]) == (M.peak(x), M.peak_abs(x)), q
+        assert m[f"rms_{q}"] == pytest.approx(M.rms(x), rel=2e-15, abs=0.0), q  # 5.8e-16 reached
     assert m["settling_time_body_disp"] == M.settling_time(r.t[mask], r.body_disp[mask])
 
 
@@ -60,10 +62,34 @@ def test_settling_time_equals_the_definition(x, band):
     ([0, 0, 1, 1], [1, 0, 0, 0]),  # starts airborne and on a stop: no event at the first point
 ])
 def test_contact_events_equal_the_definition(contact, stop):
+    from quartercar.kernels.folding import fold_histories
+
     c = np.array(contact, dtype=bool)
     s = np.array(stop, dtype=bool)
     pairs = range(len(c) - 1)
-    assert M.contact_events(1e-3, c, s) == {
-        "airborne_time": sum(not v for v in c) * 1e-3,
-        "liftoff_count": sum(bool(c[i] and not c[i + 1]) for i in pairs),
-        "stop_contacts": sum(bool(not s[i] and s[i + 1]) for i in pairs)}
+    hist = np.zeros((1, 3, c.size))
+    hist[0, 1], hist[0, 2] = c, 900.0 * s
+    w = np.linspace(1e-3, 2e-3, c.size)  # the times points stand for with given output times
+    for dt, weights, air in [(1e-3, np.empty(0), sum(not v for v in c) * 1e-3),
+                             (0.0, w, sum(wi for wi, v in zip(w, c) if not v))]:
+        acc = np.empty((1, 2, 4))
+        fold_histories(hist, np.array([0]), 1, 2, np.array([0]), np.array([c.size]), np.array([dt]), weights, acc)
+        assert acc[0, 1, 0] == pytest.approx(air, rel=1e-15, abs=0.0)
+        assert acc[0, 1, 1] == sum(bool(c[i] and not c[i + 1]) for i in pairs)  # lift-offs
+        assert acc[0, 1, 2] == sum(bool(not s[i] and s[i + 1]) for i in pairs)  # stop contacts
+
+
+@pytest.mark.parametrize("band", [0.0, 1.0, -0.1, "0.02", True, float("nan")])
+def test_settling_band_outside_zero_one_is_refused(car, road, band):
+    r = qc.simulate(car, qc.dampers.Linear(1500.0), road, 1.0)
+    with pytest.raises(qc.InputError, match=r"'settling_band' must be between 0 and 1"):
+        r.metrics(settling_band=band)
+
+
+@pytest.mark.parametrize("band", [0.02, 0.3])
+def test_metrics_settling_time_is_the_definition_on_given_times(car, road, band):
+    times = np.sort(np.random.default_rng(3).uniform(0.0, 4.0, 400))
+    r = qc.simulate(car, qc.dampers.Polynomial.paper(), road, 4.0, t_eval=times)
+    for window in (None, (0.5, 3.5)):
+        mask = M.window_mask(r.t, window)
+        assert r.metrics(window, band)["settling_time_body_disp"] == _settling_loop(r.t[mask], r.body_disp[mask], band)

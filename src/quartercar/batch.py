@@ -14,9 +14,11 @@ from . import comfort as _comfort
 from . import metrics as _metrics
 from .dampers.base import Damper
 from .errors import InputError, SimulationError
+from .kernels import folding as _kf
 from .kernels import integrator as _ki
 from .kernels import laws as _laws
 from .roads import Road
+from .simulate import _CONTACT_ROW, _METRIC_ROWS, _STOP_ROW, _UNIFORM
 from .simulate import (RESULT_NAMES, SimulationResult, SolverOptions, check_info, failure_reason, grid_points,
                        initial_state, run_interruptible)
 from .vehicle import STANDARD_GRAVITY, QuarterCar, gravity_value
@@ -271,6 +273,9 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
     out = np.full((n, _ki.N_OUT, m), np.nan) if store else None
     acc = np.empty((n, N_ACC_ROWS, 4))
     info = np.zeros((n, _ki.N_INFO))
+    # storing from the window's start or earlier: the metrics come from the histories, not a second run
+    _, w_start, w_stop = _window_samples(t_end, dt_out, None if window is None else w)
+    from_hist = store and metrics and bool(np.all(k0 <= w_start))
     model = (packed.car, packed.grav, packed.kind, None, packed.road, packed.breaks, packed.y0)
     tol = solver.kernel_args()
     for idx, lp in _layout_groups(packed):
@@ -283,16 +288,20 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
         g_acc, g_info = (acc, info) if idx is None else (np.empty((idx.size,) + acc.shape[1:]), rows(info))
         g_out = out if idx is None or not store else rows(out)
         ng = n if idx is None else idx.size
-        if metrics:
+        second = metrics and not from_hist
+        if second:
             _run_blocks(args + (np.empty((ng, _ki.N_OUT, 0)), g_acc, g_info), ng)
-        else:
+        elif not metrics:
             g_acc[:] = np.nan
         if store:  # the histories: a run in the storing mode (the same steps as the metrics run)
-            _run_blocks(args + (g_out, np.empty((ng, 0, 4)), np.zeros_like(g_info) if metrics else g_info), ng)
+            _run_blocks(args + (g_out, np.empty((ng, 0, 4)), np.zeros_like(g_info) if second else g_info), ng)
         if idx is not None:
             acc[idx], info[idx] = g_acc, g_info
             if store:
                 out[idx] = g_out
+    if from_hist:
+        _kf.fold_histories(out, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, w_start - k0, w_stop - k0, dt_out, _UNIFORM,
+                           acc)
     _refuse_out_of_range(acc, info)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
@@ -359,23 +368,6 @@ def check_comfort(t_end, dt_out, window=None, weighting: str = "Wk") -> None:
             raise InputError(f"The comfort metrics ({', '.join(COMFORT_COLUMNS)}) do not apply: {reason}.")
 
 
-def _fold_block(hist: np.ndarray, start: int, stop: int, dt: float) -> np.ndarray:
-    """Kernel-style accumulators (rows, N_ACC_ROWS, 4) of stored histories over samples ``start:stop``:
-    max, min, sum of squares and the sample count, per quantity of the kernel's METRIC_NAMES, then
-    the contact events (:func:`quartercar.metrics.contact_events`, vectorised over the rows)."""
-    acc = np.zeros((hist.shape[0], N_ACC_ROWS, 4))
-    for i, q in enumerate(_ki.METRIC_NAMES):  # views of one quantity each: no copy of the histories
-        x = hist[:, RESULT_NAMES.index(q), start:stop]
-        acc[:, i, 0], acc[:, i, 1], acc[:, i, 2] = x.max(axis=1), x.min(axis=1), np.einsum("ij,ij->i", x, x)
-    acc[:, :_ki.N_METRIC, 3] = stop - start
-    contact = hist[:, RESULT_NAMES.index("contact"), start:stop] != 0.0
-    engaged = hist[:, RESULT_NAMES.index("stop_force"), start:stop] != 0.0
-    acc[:, _ki.N_METRIC, 0] = np.count_nonzero(~contact, axis=1) * dt
-    acc[:, _ki.N_METRIC, 1] = np.count_nonzero(contact[:, :-1] & ~contact[:, 1:], axis=1)
-    acc[:, _ki.N_METRIC, 2] = np.count_nonzero(~engaged[:, :-1] & engaged[:, 1:], axis=1)
-    return acc
-
-
 def run_comfort(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, solver: SolverOptions | None = None,
                 on_error: str = "raise", weighting: str = "Wk", budget: int = HISTORY_BUDGET):
     """Kernel metrics and the comfort columns of a :class:`PackedBatch`, from one storing run per variant.
@@ -416,12 +408,15 @@ def run_comfort(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, so
         _, info[sl], hist, *_ = run_packed(packed.take(sl), t_end[sl], dt_out=dt_out[sl], solver=solver, store=True,
                                            metrics=False, on_error=on_error)
         ok = info[sl, _ki.INFO_STATUS] == _ki.STATUS_OK
+        # the kernel's metric columns from the same histories, every variant over its window (the
+        # failed ones are set to NaN below)
+        _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, start[sl], stop[sl], dt_out[sl], _UNIFORM,
+                           acc[sl])
         keys = np.stack([n_out[sl], start[sl], stop[sl], dt_out[sl].view(np.int64), total[sl]], axis=1)
         for key in np.unique(keys[ok], axis=0):  # one block per run length and window, not per variant
             rows = np.nonzero(ok & np.all(keys == key, axis=1))[0]
             m, k0, k1 = (int(v) for v in key[:3])
             block = hist if rows.size == hist.shape[0] else hist[rows]
-            acc[a + rows] = _fold_block(block, k0, k1, float(dt_out[a + rows[0]]))
             blk = _comfort.block_metrics(block[:, rows_acc, :m], 1.0 / dt_out[a + rows[0]],
                                          tyre_force=block[:, rows_force, :m], static_load=loads[a + rows],
                                          total=bool(key[4]), start=k0, stop=k1, weighting=weighting)
@@ -492,11 +487,12 @@ def simulate_batch(
         Keep time histories (from ``store_from`` s on) in ``histories``.
     metrics : bool or sequence of str
         ``True`` (default): the columns :data:`METRIC_COLUMNS`, folded by the
-        kernel. The storing kernel folds none, so with ``store=True`` they take
-        a second, metrics-only run of every variant (the same steps);
-        ``False`` skips it and leaves the metric columns NaN (only with
-        ``store=True``). A list of names gives exactly those columns, in that
-        order: any of :data:`METRIC_COLUMNS` and the comfort columns
+        kernel. With ``store=True`` they come from the stored histories (one
+        compiled pass, no second run) when those cover the window
+        (``store_from`` at or before its start), else from a second,
+        metrics-only run of every variant (the same steps); ``False`` skips
+        them and leaves the metric columns NaN (only with ``store=True``). A
+        list of names gives exactly those columns, in that order: any of :data:`METRIC_COLUMNS` and the comfort columns
         :data:`COMFORT_COLUMNS` (``a_w``, ``vdv``, ``mtvv``, ``crest_factor``
         by ISO 2631-1 and ``dtl``, as :meth:`SimulationResult.metrics`); with a
         comfort column the variants run in the storing mode in chunks of at
@@ -558,7 +554,9 @@ def simulate_batch(
     acc = np.concatenate([p[0] for p in parts])
     info = np.concatenate([p[1] for p in parts])
     hist = None
-    if store:
+    if store and len(parts) == 1:  # one chunk: its histories as they are (a copy costs as much as the run)
+        hist = parts[0][2]
+    elif store:
         m = max(p[2].shape[2] for p in parts)
         hist = np.full((n, _ki.N_OUT, m), np.nan)
         row = 0

@@ -84,17 +84,3 @@ def point_durations(t: np.ndarray) -> np.ndarray:
     w[1:-1] = 0.5 * (d[:-1] + d[1:])
     return w
 
-
-def contact_events(dt, contact: np.ndarray, stop_engaged: np.ndarray) -> dict:
-    """``airborne_time`` (s: the time the points off the ground stand for, ``dt`` each, or
-    ``dt[i]`` for an array of :func:`point_durations`), ``liftoff_count``
-    (contact to airborne between consecutive points) and ``stop_contacts`` (no stop engaged to a
-    stop engaged) of consecutive output points, as the kernel folds them per step."""
-    contact = np.asarray(contact, dtype=bool)
-    stop = np.asarray(stop_engaged, dtype=bool)
-    airborne = contact.size - np.count_nonzero(contact)
-    air_time = float(airborne) * dt if np.ndim(dt) == 0 else float(np.sum(dt[~contact]))
-    # without an airborne point or an engaged stop there is no event to count (no pass over the pairs)
-    return {"airborne_time": air_time,
-            "liftoff_count": int(np.count_nonzero(contact[:-1] & ~contact[1:])) if airborne else 0,
-            "stop_contacts": int(np.count_nonzero(~stop[:-1] & stop[1:])) if stop.any() else 0}

@@ -49,6 +49,7 @@ def precompile(part: str = "all") -> dict[str, int]:
     """
     from . import QuarterCar, batch, dampers, dyno, roads, simulate
     from .kernels import dyno as kdyno
+    from .kernels import folding as kfolding
     from .kernels import integrator as ki
     from .kernels import roads as kroads
 
@@ -69,7 +70,7 @@ def precompile(part: str = "all") -> dict[str, int]:
     if part in ("all", "stateful"):
         layouts.append((hyst, [hyst, hyst]))
     for single, laws in layouts:
-        simulate(car, single, road, t_end=0.5)  # simulate(): the integrator, storing
+        simulate(car, single, road, t_end=0.5).metrics()  # simulate(): the integrator, storing; metrics()
         # simulate_batch / sweeps, through run_packed as simulate_batch calls it (which would
         # also need pandas in the build environment for its frame of metrics): the same
         # integrator inside the batch loop, in both modes
@@ -77,7 +78,7 @@ def precompile(part: str = "all") -> dict[str, int]:
         batch.run_packed(packed, 0.5)
         batch.run_packed(packed, 0.5, store=True, metrics=False)
     return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
-                                                    kdyno.drive)}
+                                                    kdyno.drive, kfolding.fold_histories)}
 
 
 def main(argv: list[str] | None = None) -> int:

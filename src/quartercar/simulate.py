@@ -15,6 +15,7 @@ from . import comfort as _comfort
 from . import metrics as _metrics
 from .dampers.base import Damper
 from .errors import InputError, SimulationError, positive
+from .kernels import folding as _kf
 from .kernels import integrator as _ki
 from .kernels import laws as _laws
 from .kernels import lti as _lti
@@ -61,8 +62,14 @@ INITIAL = ("rest", "equilibrium")
 MAX_GRID_POINTS = 10**9
 #: most memory for stored time histories (one run, or a whole batch), bytes
 MAX_OUTPUT_BYTES = 2 * 1024**3
-_UNIFORM = np.empty(0)  # the kernel's t_eval of a uniform grid
+_UNIFORM = np.empty(0)  # the kernel's t_eval of a uniform grid (and fold_histories' weights)
 _NO_METRICS = np.empty((0, 4))  # the kernel's metrics_out in the storing mode (not touched)
+# output rows of the metric quantities and of the events, for fold_histories
+_METRIC_ROWS = np.array([_ki.OUTPUT_NAMES.index(q) for q in _ki.METRIC_NAMES], dtype=np.int64)
+_CONTACT_ROW, _STOP_ROW = _ki.OUTPUT_NAMES.index("contact"), _ki.OUTPUT_NAMES.index("stop_force")
+# SimulationResult.metrics' keys per quantity and its row of the fold
+_METRIC_KEYS = tuple((f"peak_{q}", f"peak_abs_{q}", f"rms_{q}", _ki.METRIC_NAMES.index(q))
+                     for q in _metrics.QUANTITIES)
 
 
 @dataclass(frozen=True)
@@ -212,32 +219,43 @@ class SimulationResult:
             ``static_load`` is known, ``dtl``: RMS of ``tyre_force - static_load``
             (with gravity) or of ``tyre_force`` (without) over ``static_load``.
         """
+        if isinstance(settling_band, bool) or not isinstance(settling_band, (int, float, np.number)) \
+                or not 0.0 < settling_band < 1.0:
+            raise InputError(f"The parameter 'settling_band' must be between 0 and 1 (got {settling_band!r}).")
+        if not isinstance(comfort, (bool, np.bool_)):
+            raise InputError(f"The parameter 'comfort' must be True or False (got {comfort!r}).")
         t = self.t
         span = slice(None)
         if window is not None:
             inside = np.flatnonzero(_metrics.window_mask(t, window))
             span = slice(inside[0], inside[-1] + 1)  # the times increase: the window is one run of samples
-        # all quantities at once (a row-wise reduction sums as the 1-D one, so the values are those of
-        # metrics.peak / peak_abs / rms); max|x| is max(max x, -min x)
-        x = self.data[[RESULT_NAMES.index(q) for q in _metrics.QUANTITIES], span]
-        mx, mn = x.max(axis=1), x.min(axis=1)
+        start, stop, _ = span.indices(t.size)
         if t.size < 2:
-            dt = 0.0
+            dt, w = 0.0, _UNIFORM
         elif self._uniform:
-            dt = float(t[1] - t[0])
+            dt, w = float(t[1] - t[0]), _UNIFORM
         else:  # given output times: each point stands for the time around it
-            dt = _metrics.point_durations(t)[span]
-        np.square(x, out=x)  # in place: x is a copy (fancy index)
-        rms = np.sqrt(np.mean(x, axis=1) if np.ndim(dt) == 0 else (x @ dt) / np.sum(dt))
+            dt, w = 0.0, _metrics.point_durations(t)
+        acc = np.empty((1, _ki.N_METRIC + 1, 4))
+        # one compiled pass over the stored rows (the batches' storing runs fold the same way)
+        _kf.fold_histories(np.ascontiguousarray(self.data, dtype=float)[None], _METRIC_ROWS, _CONTACT_ROW,
+                           _STOP_ROW, np.array([start]), np.array([stop]), np.array([dt]), w, acc)
         out = {}
-        for q, hi, lo, r in zip(_metrics.QUANTITIES, mx.tolist(), mn.tolist(), rms.tolist()):
-            out[f"peak_{q}"] = hi
-            out[f"peak_abs_{q}"] = max(hi, -lo)
-            out[f"rms_{q}"] = r
-        out["settling_time_body_disp"] = _metrics.settling_time(t[span], self.body_disp[span], settling_band)
-        out.update(_metrics.contact_events(dt, self.contact[span], self.stop_force[span] != 0.0))
-        if not isinstance(comfort, (bool, np.bool_)):
-            raise InputError(f"The parameter 'comfort' must be True or False (got {comfort!r}).")
+        folded = acc[0].tolist()
+        for peak, peak_abs, rms, row in _METRIC_KEYS:
+            hi, lo, s2, cnt = folded[row]
+            out[peak] = hi
+            out[peak_abs] = max(hi, -lo)
+            out[rms] = math.sqrt(s2 / cnt)
+        # metrics.settling_time's definition, its max|x - ref| from the fold's extremes (exact: x - ref
+        # rounds monotonically in x) and the last sample outside the band found by a compiled search
+        x = self.body_disp[start:stop]
+        ref = float(x[-1])
+        hi, lo = folded[_ki.METRIC_NAMES.index("body_disp")][:2]
+        k = _kf.last_outside(np.ascontiguousarray(x), ref, float(settling_band) * max(hi - ref, ref - lo))
+        out["settling_time_body_disp"] = float(t[start if k < 0 else min(start + k + 1, stop - 1)])
+        events = folded[_ki.N_METRIC]
+        out.update(airborne_time=events[0], liftoff_count=int(events[1]), stop_contacts=int(events[2]))
         if not comfort:
             if weighting is not None:
                 raise InputError("The parameter 'weighting' applies only with comfort=True.")

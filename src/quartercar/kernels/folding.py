@@ -1,10 +1,13 @@
-"""Online metrics of the integrator: the max, min and sum of squares of the metric
+"""Metrics of the integrator: online, the max, min and sum of squares of the metric
 quantities, folded point by point or, on an affine step, per step from their
-polynomials in theta (see :func:`.integrator.integrate`). No I/O.
+polynomials in theta (see :func:`.integrator.integrate`); and the same accumulators
+of stored histories in one compiled pass (:func:`fold_histories`, for
+``SimulationResult.metrics`` and the batches that store). No I/O.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from .lti import accelerations
@@ -125,3 +128,100 @@ def emit_affine(metric_poly, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_
                 fold[0, q] = mx
                 fold[1, q] = mn
     return k_out, s0
+
+
+@njit(cache=True, error_model="numpy")
+def _fold_row(x):
+    """Max, min and sum of squares of ``x``, in four interleaved chains: one chain is
+    latency-bound, and IEEE arithmetic (no fastmath: cached and fresh code must agree)
+    does not vectorise them. The sum is then a few ulp from the sequential one."""
+    n = x.size
+    m0 = m1 = m2 = m3 = -np.inf
+    n0 = n1 = n2 = n3 = np.inf
+    s0 = s1 = s2 = s3 = 0.0
+    for k in range(n // 4):
+        v0, v1, v2, v3 = x[4 * k], x[4 * k + 1], x[4 * k + 2], x[4 * k + 3]
+        m0, m1 = (v0 if v0 > m0 else m0), (v1 if v1 > m1 else m1)
+        m2, m3 = (v2 if v2 > m2 else m2), (v3 if v3 > m3 else m3)
+        n0, n1 = (v0 if v0 < n0 else n0), (v1 if v1 < n1 else n1)
+        n2, n3 = (v2 if v2 < n2 else n2), (v3 if v3 < n3 else n3)
+        s0 += v0 * v0
+        s1 += v1 * v1
+        s2 += v2 * v2
+        s3 += v3 * v3
+    for i in range(n - n % 4, n):
+        v = x[i]
+        m0 = v if v > m0 else m0
+        n0 = v if v < n0 else n0
+        s0 += v * v
+    return max(max(m0, m1), max(m2, m3)), min(min(n0, n1), min(n2, n3)), (s0 + s1) + (s2 + s3)
+
+
+@njit(cache=True, error_model="numpy")
+def _fold_row_weighted(x, w):
+    """Max, min, sum of ``w x^2`` and sum of ``w``."""
+    mx, mn, s2, sw = -np.inf, np.inf, 0.0, 0.0
+    for i in range(x.size):
+        v = x[i]
+        mx = v if v > mx else mx
+        mn = v if v < mn else mn
+        s2 += w[i] * v * v
+        sw += w[i]
+    return mx, mn, s2, sw
+
+
+@njit(cache=True, error_model="numpy")
+def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc):
+    """The accumulators of :func:`.integrator.integrate`'s metrics mode from stored
+    histories ``hist`` (N, N_OUT, n), variant ``r`` over its samples
+    ``starts[r]:stops[r]`` (spacing ``dts[r]``), into ``acc``
+    (N, N_METRIC + 1, 4): per quantity (output row ``rows[q]``) max, min, sum of
+    squares and count; then the events row: airborne time, lift-offs (contact to
+    airborne between consecutive samples) and stop contacts (no stop force to a stop
+    force). ``w`` empty: each sample stands for ``dts[r]`` (count = samples); else
+    ``w`` (n, one variant) is the time each one stands for, weighting the squares,
+    the count and the airborne time."""
+    weighted = w.size > 0
+    for r in range(hist.shape[0]):
+        h = hist[r]  # 2-D, C-contiguous: its row slices index as fast as 1-D arrays (hist[r, j, a:b] does not)
+        start, stop, dt = starts[r], stops[r], dts[r]
+        for q in range(rows.size):
+            x = h[rows[q], start:stop]
+            if weighted:
+                acc[r, q, 0], acc[r, q, 1], acc[r, q, 2], acc[r, q, 3] = _fold_row_weighted(x, w[start:stop])
+            else:
+                acc[r, q, 0], acc[r, q, 1], acc[r, q, 2] = _fold_row(x)
+                acc[r, q, 3] = x.size
+        contact = h[contact_row, start:stop]
+        engaged = h[stop_row, start:stop]
+        n_air = 0
+        n_engaged = 0
+        for i in range(contact.size):  # a branch-free count first: most runs have no event
+            n_air += contact[i] == 0.0
+            n_engaged += engaged[i] != 0.0
+        air = n_air * dt
+        liftoffs = contacts = 0
+        if n_air:
+            air = 0.0
+            for i in range(contact.size):
+                if contact[i] == 0.0:
+                    air += w[start + i] if weighted else dt
+                    liftoffs += i > 0 and contact[i - 1] != 0.0
+        if n_engaged:
+            for i in range(1, engaged.size):
+                contacts += engaged[i - 1] == 0.0 and engaged[i] != 0.0
+        e = rows.size
+        acc[r, e, 0] = air
+        acc[r, e, 1] = liftoffs
+        acc[r, e, 2] = contacts
+        acc[r, e, 3] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def last_outside(x, reference, limit):
+    """Index of the last sample with ``|x - reference| > limit`` (-1 if none): the
+    settling time's sample (:func:`quartercar.metrics.settling_time`)."""
+    for i in range(x.size - 1, -1, -1):
+        if abs(x[i] - reference) > limit:
+            return i
+    return -1
