@@ -67,10 +67,12 @@ def precompile(part: str = "all") -> dict[str, int]:
         # the virtual damper rig and the identification of hysteretic laws (small: with this part)
         dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
         dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
+        # metrics() of a stored result (one signature for both layouts: with this part, off the long pole)
+        simulate(car, law, road, t_end=0.5).metrics()
     if part in ("all", "stateful"):
         layouts.append((hyst, [hyst, hyst]))
     for single, laws in layouts:
-        simulate(car, single, road, t_end=0.5).metrics()  # simulate(): the integrator, storing; metrics()
+        simulate(car, single, road, t_end=0.5)  # simulate(): the integrator, storing
         # simulate_batch / sweeps, through run_packed as simulate_batch calls it (which would
         # also need pandas in the build environment for its frame of metrics): the same
         # integrator inside the batch loop, in both modes
