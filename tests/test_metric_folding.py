@@ -104,3 +104,25 @@ def test_storing_batch_folds_its_histories(monkeypatch, store_from, runs):
     for c in ref.columns:
         scale = np.abs(ref[c]).max()
         assert np.allclose(got[c], ref[c], rtol=1e-12, atol=1e-12 * scale), c
+
+
+@pytest.mark.parametrize("values", [
+    [0.0, -0.0], [-0.0], [-1e-300, -5.0, 3.0], [np.inf, -np.inf, 1.0], [5e-324, -5e-324], [-2.0, -1.0],
+    list(np.random.default_rng(7).standard_normal(1001) * 10.0 ** np.random.default_rng(8).integers(-150, 150, 1001)),
+])
+def test_fold_of_histories_is_numpys_max_min_and_sum_of_squares(values):
+    """The fold of stored rows (max/min through the doubles' integer order, sums in eight chains)
+    against NumPy on signed zeros, subnormals, infinities and 300 decades of magnitude."""
+    from quartercar.kernels.folding import fold_histories
+
+    x = np.array(values)
+    hist = np.zeros((1, ki.N_OUT, x.size))
+    hist[0, _ROW["body_acc"]] = x
+    hist[0, ki.OUTPUT_NAMES.index("contact")] = 1.0
+    acc = np.empty((1, ki.N_METRIC + 1, 4))
+    rows = np.array([_ROW[n] for n in ki.METRIC_NAMES])
+    fold_histories(hist, rows, ki.OUTPUT_NAMES.index("contact"), ki.OUTPUT_NAMES.index("stop_force"),
+                   np.array([0]), np.array([x.size]), np.array([1e-3]), np.empty(0), acc)
+    q = ki.METRIC_NAMES.index("body_acc")
+    assert (acc[0, q, 0], acc[0, q, 1], acc[0, q, 3]) == (x.max(), x.min(), x.size)
+    assert acc[0, q, 2] == pytest.approx(np.sum(x * x), rel=1e-15, abs=0.0)

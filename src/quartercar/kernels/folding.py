@@ -131,30 +131,49 @@ def emit_affine(metric_poly, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_
 
 
 @njit(cache=True, error_model="numpy")
-def _fold_row(x):
-    """Max, min and sum of squares of ``x``, in four interleaved chains: one chain is
-    latency-bound, and IEEE arithmetic (no fastmath: cached and fresh code must agree)
-    does not vectorise them. The sum is then a few ulp from the sequential one."""
+def _ordered_extremes(bits):
+    """Max and min of the doubles whose bit patterns are ``bits`` (int64), as such
+    patterns. Doubles order as sign-magnitude integers: flipping the magnitude bits of
+    the negative ones makes that the int64 order, whose max/min LLVM vectorises (the
+    float max/min it does not, in IEEE arithmetic). Exact; -0.0 sorts below 0.0."""
+    hi = np.int64(-0x7FFFFFFFFFFFFFFF - 1)
+    lo = np.int64(0x7FFFFFFFFFFFFFFF)
+    for i in range(bits.size):
+        k = bits[i] ^ ((bits[i] >> 63) & 0x7FFFFFFFFFFFFFFF)
+        hi = k if k > hi else hi
+        lo = k if k < lo else lo
+    return hi ^ ((hi >> 63) & 0x7FFFFFFFFFFFFFFF), lo ^ ((lo >> 63) & 0x7FFFFFFFFFFFFFFF)
+
+
+@njit(cache=True, error_model="numpy")
+def _sum_squares(x):
+    """Sum of ``x**2`` in eight interleaved chains (one is latency-bound); a few ulp
+    from the sequential sum."""
     n = x.size
-    m0 = m1 = m2 = m3 = -np.inf
-    n0 = n1 = n2 = n3 = np.inf
-    s0 = s1 = s2 = s3 = 0.0
-    for k in range(n // 4):
-        v0, v1, v2, v3 = x[4 * k], x[4 * k + 1], x[4 * k + 2], x[4 * k + 3]
-        m0, m1 = (v0 if v0 > m0 else m0), (v1 if v1 > m1 else m1)
-        m2, m3 = (v2 if v2 > m2 else m2), (v3 if v3 > m3 else m3)
-        n0, n1 = (v0 if v0 < n0 else n0), (v1 if v1 < n1 else n1)
-        n2, n3 = (v2 if v2 < n2 else n2), (v3 if v3 < n3 else n3)
-        s0 += v0 * v0
-        s1 += v1 * v1
-        s2 += v2 * v2
-        s3 += v3 * v3
-    for i in range(n - n % 4, n):
-        v = x[i]
-        m0 = v if v > m0 else m0
-        n0 = v if v < n0 else n0
-        s0 += v * v
-    return max(max(m0, m1), max(m2, m3)), min(min(n0, n1), min(n2, n3)), (s0 + s1) + (s2 + s3)
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+    for k in range(n // 8):
+        j = 8 * k
+        s0 += x[j] * x[j]
+        s1 += x[j + 1] * x[j + 1]
+        s2 += x[j + 2] * x[j + 2]
+        s3 += x[j + 3] * x[j + 3]
+        s4 += x[j + 4] * x[j + 4]
+        s5 += x[j + 5] * x[j + 5]
+        s6 += x[j + 6] * x[j + 6]
+        s7 += x[j + 7] * x[j + 7]
+    for i in range(n - n % 8, n):
+        s0 += x[i] * x[i]
+    return ((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))
+
+
+@njit(cache=True, error_model="numpy")
+def _fold_row(x, scratch):
+    """Max, min and sum of squares of ``x`` (C-contiguous); ``scratch`` (2,) int64."""
+    if x.size == 0:
+        return -np.inf, np.inf, 0.0
+    scratch[0], scratch[1] = _ordered_extremes(x.view(np.int64))
+    both = scratch.view(np.float64)
+    return both[0], both[1], _sum_squares(x)
 
 
 @njit(cache=True, error_model="numpy")
@@ -182,6 +201,7 @@ def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc
     ``w`` (n, one variant) is the time each one stands for, weighting the squares,
     the count and the airborne time."""
     weighted = w.size > 0
+    scratch = np.empty(2, np.int64)
     for r in range(hist.shape[0]):
         h = hist[r]  # 2-D, C-contiguous: its row slices index as fast as 1-D arrays (hist[r, j, a:b] does not)
         start, stop, dt = starts[r], stops[r], dts[r]
@@ -190,7 +210,7 @@ def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc
             if weighted:
                 acc[r, q, 0], acc[r, q, 1], acc[r, q, 2], acc[r, q, 3] = _fold_row_weighted(x, w[start:stop])
             else:
-                acc[r, q, 0], acc[r, q, 1], acc[r, q, 2] = _fold_row(x)
+                acc[r, q, 0], acc[r, q, 1], acc[r, q, 2] = _fold_row(x, scratch)
                 acc[r, q, 3] = x.size
         contact = h[contact_row, start:stop]
         engaged = h[stop_row, start:stop]
