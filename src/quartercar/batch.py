@@ -14,13 +14,11 @@ from . import comfort as _comfort
 from . import metrics as _metrics
 from .dampers.base import Damper
 from .errors import InputError, SimulationError
-from .kernels import folding as _kf
 from .kernels import integrator as _ki
 from .kernels import laws as _laws
 from .roads import Road
-from .simulate import _CONTACT_ROW, _METRIC_ROWS, _STOP_ROW, _UNIFORM
-from .simulate import (RESULT_NAMES, SimulationResult, SolverOptions, check_info, failure_reason, grid_points,
-                       initial_state, run_interruptible)
+from .simulate import (RESULT_NAMES, SimulationResult, SolverOptions, check_info, failure_reason, fold_stored,
+                       grid_points, initial_state, run_interruptible)
 from .vehicle import STANDARD_GRAVITY, QuarterCar, gravity_value
 
 #: metric columns of a batch, in order (as in SimulationResult.metrics(), without settling time)
@@ -300,8 +298,7 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
             if store:
                 out[idx] = g_out
     if from_hist:
-        _kf.fold_histories(out, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, w_start - k0, w_stop - k0, dt_out, _UNIFORM,
-                           acc)
+        fold_stored(out, w_start - k0, w_stop - k0, dt_out, acc)
     _refuse_out_of_range(acc, info)
     failed = np.nonzero(info[:, _ki.INFO_STATUS] != _ki.STATUS_OK)[0]
     if failed.size and on_error == "raise":
@@ -410,8 +407,7 @@ def run_comfort(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, so
         ok = info[sl, _ki.INFO_STATUS] == _ki.STATUS_OK
         # the kernel's metric columns from the same histories, every variant over its window (the
         # failed ones are set to NaN below)
-        _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, start[sl], stop[sl], dt_out[sl], _UNIFORM,
-                           acc[sl])
+        fold_stored(hist, start[sl], stop[sl], dt_out[sl], acc[sl])
         keys = np.stack([n_out[sl], start[sl], stop[sl], dt_out[sl].view(np.int64), total[sl]], axis=1)
         for key in np.unique(keys[ok], axis=0):  # one block per run length and window, not per variant
             rows = np.nonzero(ok & np.all(keys == key, axis=1))[0]
@@ -492,7 +488,8 @@ def simulate_batch(
         (``store_from`` at or before its start), else from a second,
         metrics-only run of every variant (the same steps); ``False`` skips
         them and leaves the metric columns NaN (only with ``store=True``). A
-        list of names gives exactly those columns, in that order: any of :data:`METRIC_COLUMNS` and the comfort columns
+        list of names gives exactly those columns, in that order: any of
+        :data:`METRIC_COLUMNS` and the comfort columns
         :data:`COMFORT_COLUMNS` (``a_w``, ``vdv``, ``mtvv``, ``crest_factor``
         by ISO 2631-1 and ``dtl``, as :meth:`SimulationResult.metrics`); with a
         comfort column the variants run in the storing mode in chunks of at

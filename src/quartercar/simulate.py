@@ -72,6 +72,13 @@ _METRIC_KEYS = tuple((f"peak_{q}", f"peak_abs_{q}", f"rms_{q}", _ki.METRIC_NAMES
                      for q in _metrics.QUANTITIES)
 
 
+def fold_stored(hist: np.ndarray, starts, stops, dts, acc: np.ndarray, weights: np.ndarray = _UNIFORM) -> None:
+    """The kernel's metric accumulators ``acc`` (N, N_METRIC + 1, 4) of stored histories ``hist``
+    (N, N_OUT, n), variant ``r`` over samples ``starts[r]:stops[r]`` of spacing ``dts[r]``
+    (:func:`.kernels.folding.fold_histories` with the output rows of this layout)."""
+    _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, starts, stops, dts, weights, acc)
+
+
 @dataclass(frozen=True)
 class SolverOptions:
     """How the kernel integrates (see :mod:`quartercar.kernels.integrator`).
@@ -238,8 +245,8 @@ class SimulationResult:
             dt, w = 0.0, _metrics.point_durations(t)
         acc = np.empty((1, _ki.N_METRIC + 1, 4))
         # one compiled pass over the stored rows (the batches' storing runs fold the same way)
-        _kf.fold_histories(np.ascontiguousarray(self.data, dtype=float)[None], _METRIC_ROWS, _CONTACT_ROW,
-                           _STOP_ROW, np.array([start]), np.array([stop]), np.array([dt]), w, acc)
+        fold_stored(np.ascontiguousarray(self.data, dtype=float)[None], np.array([start]), np.array([stop]),
+                    np.array([dt]), acc, w)
         out = {}
         folded = acc[0].tolist()
         for peak, peak_abs, rms, row in _METRIC_KEYS:
