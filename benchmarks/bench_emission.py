@@ -7,7 +7,8 @@ machine's speed hits all alike):
 * ``grid``: ``simulate()`` with the 1 ms output grid (10,001 points of the 14 rows);
 * ``final``: the same run with ``output="final"`` (the same steps, one output
   point), so ``grid - final`` is the cost of the grid, printed per point;
-* ``metrics``: ``res.metrics()`` on the grid run's result, and its share of the run;
+* ``metrics``: ``res.metrics()`` on a fresh grid run's result, right after the run
+  (its first call, what a script pays), and its share of the run;
 * ``kept``: the grid run again, 20 in a row with every result kept (a list of
   results), per run: each result's 1.1 MB are then fresh memory, paged in by the
   operating system, where the rows above reuse the memory of the result before.
@@ -42,6 +43,17 @@ def median_time(fn, n: int) -> float:
     return float(np.median(ts))
 
 
+def fresh_metrics_time(run, n: int) -> float:
+    """Median time of ``metrics()`` on each of ``n`` fresh results of ``run``, right after its run."""
+    ts = []
+    for _ in range(n):
+        res = run()
+        t0 = time.perf_counter()
+        res.metrics()
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts))
+
+
 def kept_time(fn, n: int = 20) -> float:
     """Time per call of ``n`` calls whose results are all kept alive."""
     kept = []
@@ -67,23 +79,23 @@ def main() -> None:
         runs[(name, label)] = (
             lambda law=law, opts=opts: qc.simulate(car, law, road, solver=opts),
             lambda law=law, opts=opts: qc.simulate(car, law, road, solver=opts, output="final"),
-            res.metrics,
             res.stats["accepted_steps"] + res.stats["rejected_steps"],
             res.data.shape[1],
         )
     times = {key: ([], [], [], []) for key in runs}
     load0 = os.getloadavg()[0]
     for _ in range(args.repeat):
-        for key, (grid, final, metrics, _, _) in runs.items():
-            for i, fn in enumerate((grid, final, metrics)):
-                times[key][i].append(median_time(fn, 10))
+        for key, (grid, final, _, _) in runs.items():
+            times[key][0].append(median_time(grid, 10))
+            times[key][1].append(median_time(final, 10))
+            times[key][2].append(fresh_metrics_time(grid, 10))
     for _ in range(args.repeat):  # apart: the kept results' memory would change the rounds above
         for key, (grid, *_) in runs.items():
             times[key][3].append(kept_time(grid))
     print(f"load average (1 min) before the timing: {load0:.2f}")
     print(f"{'law':22s} {'solver':>10s} {'steps':>6s} {'grid ms':>8s} {'final ms':>9s} {'ns/point':>9s} "
           f"{'metrics ms':>10s} {'metrics/run':>11s} {'kept ms':>8s}")
-    for (name, label), (_, _, _, steps, n_pts) in runs.items():
+    for (name, label), (_, _, steps, n_pts) in runs.items():
         g, f, m, k = (float(np.median(v)) for v in times[(name, label)])
         print(f"{name:22s} {label:>10s} {steps:6d} {g * 1e3:8.3f} {f * 1e3:9.3f} {(g - f) / n_pts * 1e9:9.1f} "
               f"{m * 1e3:10.3f} {m / g:11.0%} {k * 1e3:8.3f}", flush=True)
