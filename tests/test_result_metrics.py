@@ -1,6 +1,6 @@
 """``SimulationResult.metrics()`` (one compiled pass over the stored rows) equals the definitions
 of :mod:`quartercar.metrics` applied quantity by quantity: the peaks and the settling time to the
-bit, the RMS to rounding (its sum of squares runs in four interleaved partial sums, NumPy's pairwise)."""
+bit, the RMS to rounding (its sum of squares runs in eight interleaved partial sums, NumPy's pairwise)."""
 
 import numpy as np
 import pytest
@@ -54,6 +54,54 @@ def _settling_loop(t, x, band):
 def test_settling_time_equals_the_definition(x, band):
     t = 0.1 * np.arange(len(x))
     assert M.settling_time(t, np.array(x), band) == _settling_loop(t, x, band)
+
+
+def test_last_outside_is_the_backward_search():
+    """The blocked search (16 samples a test) against the plain backward loop: every length
+    around the block size, the last sample outside at every position, NaN never outside."""
+    from quartercar.kernels.folding import last_outside
+
+    def plain(x, ref, lim):
+        return next((i for i in range(len(x) - 1, -1, -1) if abs(x[i] - ref) > lim), -1)
+
+    for n in list(range(0, 50)) + [63, 64, 65, 1000]:
+        for k in [-1] + list(range(n)):
+            x = np.full(n, 0.5)
+            x[:k + 1:3] = 2.0  # outside up to and including sample k (and some before it)
+            if k >= 0:
+                x[k] = -1.0
+            if n > 2:
+                x[-1] = np.nan if k < n - 1 else x[-1]
+            got = last_outside(x, 0.5, 1.0)
+            assert got == plain(x, 0.5, 1.0) == k, (n, k)
+
+
+@pytest.mark.parametrize("t_end, dt_out", [(4.0, 1e-3), (1.0, 0.3), (2.0, 0.7e-3)])
+def test_grid_results_are_known_uniform(car, road, t_end, dt_out):
+    """simulate() and a batch result mark their grid uniform without checking it: the check
+    of a result built from the same data agrees."""
+    r = qc.simulate(car, qc.dampers.Linear(1500.0), road, t_end, dt_out=dt_out)
+    assert "_uniform" in vars(r) and r._uniform is True
+    assert qc.SimulationResult(r.data)._uniform is True
+    b = qc.simulate_batch(car, [qc.dampers.Linear(1500.0)], road, t_end, dt_out=dt_out, store=True).result(0)
+    assert b._uniform is True and qc.SimulationResult(b.data)._uniform is True
+    given = qc.simulate(car, qc.dampers.Linear(1500.0), road, 1.0, t_eval=[0.0, 0.1, 0.5])
+    assert "_uniform" not in vars(given) and given._uniform is False
+
+
+def test_metrics_count_events_only_where_the_car_can_have_them(road):
+    """A car without lift-off and stops counts no events without reading the rows; the same
+    data in a result that reads them gives the same zeros, and a car with a stop counts."""
+    plain = qc.simulate(qc.QuarterCar.paper(), qc.dampers.Linear(1500.0), road, 2.0)
+    assert plain._events is False
+    keys = ("airborne_time", "liftoff_count", "stop_contacts")
+    assert [plain.metrics()[k] for k in keys] == [qc.SimulationResult(plain.data).metrics()[k] for k in keys] \
+        == [0.0, 0, 0]
+    car = qc.QuarterCar(476.0, 50.0, 26400.0, 220000.0, bump_stop=qc.Stop(0.002, 1e5))
+    stopped = qc.simulate(car, qc.dampers.Linear(1500.0), road, 2.0)
+    assert stopped._events is True
+    engaged = stopped.stop_force != 0.0
+    assert stopped.metrics()["stop_contacts"] == np.count_nonzero(~engaged[:-1] & engaged[1:]) > 0
 
 
 @pytest.mark.parametrize("contact, stop", [

@@ -98,7 +98,7 @@ class BatchResult:
         n = self.t(i).size
         load = None if self.static_load is None else float(self.static_load[i])
         grav = 0.0 if self.gravity is None else float(self.gravity[i])
-        return SimulationResult(self.histories[i, :, :n].copy(), {}, f"variant {i}", load, grav)
+        return SimulationResult(self.histories[i, :, :n].copy(), {}, f"variant {i}", load, grav)._on_grid()
 
 
 def _broadcast(name: str, values, cls) -> list:

@@ -67,16 +67,20 @@ _NO_METRICS = np.empty((0, 4))  # the kernel's metrics_out in the storing mode (
 # output rows of the metric quantities and of the events, for fold_histories
 _METRIC_ROWS = np.array([_ki.OUTPUT_NAMES.index(q) for q in _ki.METRIC_NAMES], dtype=np.int64)
 _CONTACT_ROW, _STOP_ROW = _ki.OUTPUT_NAMES.index("contact"), _ki.OUTPUT_NAMES.index("stop_force")
-# SimulationResult.metrics' keys per quantity and its row of the fold
-_METRIC_KEYS = tuple((f"peak_{q}", f"peak_abs_{q}", f"rms_{q}", _ki.METRIC_NAMES.index(q))
-                     for q in _metrics.QUANTITIES)
+# SimulationResult.metrics' keys per quantity, and the quantities' rows of the fold
+_METRIC_KEYS = tuple((f"peak_{q}", f"peak_abs_{q}", f"rms_{q}") for q in _metrics.QUANTITIES)
+_METRIC_FOLD_ROWS = tuple(_ki.METRIC_NAMES.index(q) for q in _metrics.QUANTITIES)
+_BODY_DISP_ROW, _BODY_DISP_FOLD = _ki.OUTPUT_NAMES.index("body_disp"), _ki.METRIC_NAMES.index("body_disp")
 
 
-def fold_stored(hist: np.ndarray, starts, stops, dts, acc: np.ndarray, weights: np.ndarray = _UNIFORM) -> None:
+def fold_stored(hist: np.ndarray, starts, stops, dts, acc: np.ndarray, weights: np.ndarray = _UNIFORM,
+                events: bool = True) -> None:
     """The kernel's metric accumulators ``acc`` (N, N_METRIC + 1, 4) of stored histories ``hist``
     (N, N_OUT, n), variant ``r`` over samples ``starts[r]:stops[r]`` of spacing ``dts[r]``
-    (:func:`.kernels.folding.fold_histories` with the output rows of this layout)."""
-    _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, starts, stops, dts, weights, acc)
+    (:func:`.kernels.folding.fold_histories` with the output rows of this layout);
+    ``events=False`` where no run can have one (no lift-off, no stops): zero events."""
+    _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW if events else -1, _STOP_ROW, starts, stops, dts,
+                       weights, acc)
 
 
 @dataclass(frozen=True)
@@ -161,6 +165,9 @@ class SimulationResult:
     label: str = ""
     static_load: float | None = None
     gravity: float = 0.0
+    # False where the run's car has neither lift-off nor stops (its contact row is all
+    # ones, its stop force all zeros): metrics() then counts no events without a pass
+    _events: bool = field(default=True, init=False, repr=False, compare=False)
 
     t = _column("t", "Output times, s.")
     road = _column("road", "Road displacement x_r, m.")
@@ -232,11 +239,10 @@ class SimulationResult:
         if not isinstance(comfort, (bool, np.bool_)):
             raise InputError(f"The parameter 'comfort' must be True or False (got {comfort!r}).")
         t = self.t
-        span = slice(None)
+        start, stop = 0, t.size
         if window is not None:
             inside = np.flatnonzero(_metrics.window_mask(t, window))
-            span = slice(inside[0], inside[-1] + 1)  # the times increase: the window is one run of samples
-        start, stop, _ = span.indices(t.size)
+            start, stop = int(inside[0]), int(inside[-1]) + 1  # the times increase: the window is one run
         if t.size < 2:
             dt, w = 0.0, _UNIFORM
         elif self._uniform:
@@ -244,22 +250,21 @@ class SimulationResult:
         else:  # given output times: each point stands for the time around it
             dt, w = 0.0, _metrics.point_durations(t)
         acc = np.empty((1, _ki.N_METRIC + 1, 4))
+        data = np.ascontiguousarray(self.data, dtype=float)
         # one compiled pass over the stored rows (the batches' storing runs fold the same way)
-        fold_stored(np.ascontiguousarray(self.data, dtype=float)[None], np.array([start]), np.array([stop]),
-                    np.array([dt]), acc, w)
+        fold_stored(data[None], np.array([start]), np.array([stop]), np.array([dt]), acc, w, self._events)
         out = {}
         folded = acc[0].tolist()
-        for peak, peak_abs, rms, row in _METRIC_KEYS:
-            hi, lo, s2, cnt = folded[row]
+        for (peak, peak_abs, rms), (hi, lo, s2, cnt) in zip(_METRIC_KEYS, [folded[r] for r in _METRIC_FOLD_ROWS]):
             out[peak] = hi
-            out[peak_abs] = max(hi, -lo)
+            out[peak_abs] = -lo if -lo > hi else hi  # max(hi, -lo), without the call
             out[rms] = math.sqrt(s2 / cnt)
         # metrics.settling_time's definition, its max|x - ref| from the fold's extremes (exact: x - ref
         # rounds monotonically in x) and the last sample outside the band found by a compiled search
-        x = self.body_disp[start:stop]
+        x = data[_BODY_DISP_ROW, start:stop]
         ref = float(x[-1])
-        hi, lo = folded[_ki.METRIC_NAMES.index("body_disp")][:2]
-        k = _kf.last_outside(np.ascontiguousarray(x), ref, float(settling_band) * max(hi - ref, ref - lo))
+        hi, lo = folded[_BODY_DISP_FOLD][:2]
+        k = _kf.last_outside(x, ref, float(settling_band) * max(hi - ref, ref - lo))
         out["settling_time_body_disp"] = float(t[start if k < 0 else min(start + k + 1, stop - 1)])
         events = folded[_ki.N_METRIC]
         out.update(airborne_time=events[0], liftoff_count=int(events[1]), stop_contacts=int(events[2]))
@@ -268,7 +273,6 @@ class SimulationResult:
                 raise InputError("The parameter 'weighting' applies only with comfort=True.")
             return out
         weighting = "Wk" if weighting is None else weighting
-        start, stop, _ = span.indices(t.size)
         reason = self._comfort_reason(stop - start, weighting)
         if reason:
             raise InputError(f"The comfort metrics (comfort=True) do not apply: {reason}.")
@@ -285,6 +289,13 @@ class SimulationResult:
         """True where the output times are uniformly spaced (two or more of them)."""
         dt = np.diff(self.t)
         return bool(dt.max() - dt.min() <= 1e-9 * dt[0])
+
+    def _on_grid(self) -> SimulationResult:
+        """This result, known to hold the kernel's grid ``k * dt_out`` (uniform by
+        construction), so that ``metrics()`` need not check the spacing of its times
+        (a pass over them and a copy)."""
+        self.__dict__["_uniform"] = True  # where functools.cached_property keeps its value
+        return self
 
     def _comfort_reason(self, n_samples: int, weighting: str) -> str:
         """Why the comfort metrics do not apply to a window of ``n_samples`` samples ("" if they do)."""
@@ -602,7 +613,8 @@ def simulate(
         "segment_switches": int(info[_ki.INFO_SWITCHES]),
         "mode_switches": int(info[_ki.INFO_MODE_SWITCHES]),
     }
-    return run_result(out, stats, label, car, damper, grav)
+    res = run_result(out, stats, label, car, damper, grav)
+    return res if t_eval is not None else res._on_grid()
 
 
 def check_model(car: QuarterCar, damper: Damper, road: Road) -> None:
@@ -621,8 +633,10 @@ def run_result(data: np.ndarray, stats: dict, label: str, car: QuarterCar, dampe
     """The :class:`SimulationResult` of a run of ``car`` with ``damper`` at gravity ``grav``
     (m/s^2): labelled with the damper's name unless ``label`` is given; static load
     ``(m_s + m_u) g`` (standard gravity for a run without gravity)."""
-    return SimulationResult(data, stats, label or getattr(damper, "name", ""),
-                            (car.m_s + car.m_u) * (grav if grav > 0.0 else STANDARD_GRAVITY), grav)
+    res = SimulationResult(data, stats, label or getattr(damper, "name", ""),
+                           (car.m_s + car.m_u) * (grav if grav > 0.0 else STANDARD_GRAVITY), grav)
+    res._events = car.has_stops_or_lift_off
+    return res
 
 
 def _component(comp: int) -> str:

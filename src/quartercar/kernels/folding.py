@@ -197,9 +197,10 @@ def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc
     (N, N_METRIC + 1, 4): per quantity (output row ``rows[q]``) max, min, sum of
     squares and count; then the events row: airborne time, lift-offs (contact to
     airborne between consecutive samples) and stop contacts (no stop force to a stop
-    force). ``w`` empty: each sample stands for ``dts[r]`` (count = samples); else
-    ``w`` (n, one variant) is the time each one stands for, weighting the squares,
-    the count and the airborne time."""
+    force); ``contact_row`` -1 for runs that can have no event (no lift-off, no
+    stops): zeros without reading the rows. ``w`` empty: each sample stands for
+    ``dts[r]`` (count = samples); else ``w`` (n, one variant) is the time each one
+    stands for, weighting the squares, the count and the airborne time."""
     weighted = w.size > 0
     scratch = np.empty(2, np.int64)
     for r in range(hist.shape[0]):
@@ -212,6 +213,10 @@ def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc
             else:
                 acc[r, q, 0], acc[r, q, 1], acc[r, q, 2] = _fold_row(x, scratch)
                 acc[r, q, 3] = x.size
+        e = rows.size
+        acc[r, e, :] = 0.0
+        if contact_row < 0:
+            continue
         contact = h[contact_row, start:stop]
         engaged = h[stop_row, start:stop]
         n_air = 0
@@ -230,18 +235,26 @@ def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc
         if n_engaged:
             for i in range(1, engaged.size):
                 contacts += engaged[i - 1] == 0.0 and engaged[i] != 0.0
-        e = rows.size
         acc[r, e, 0] = air
         acc[r, e, 1] = liftoffs
         acc[r, e, 2] = contacts
-        acc[r, e, 3] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
 def last_outside(x, reference, limit):
     """Index of the last sample with ``|x - reference| > limit`` (-1 if none): the
-    settling time's sample (:func:`quartercar.metrics.settling_time`)."""
-    for i in range(x.size - 1, -1, -1):
-        if abs(x[i] - reference) > limit:
-            return i
+    settling time's sample (:func:`quartercar.metrics.settling_time`). Blocks of 16
+    from the end, each tested without a branch (which vectorises), then the sample
+    searched for in the block that holds it."""
+    i = x.size
+    while i >= 16:
+        outside = False
+        for j in range(i - 16, i):
+            outside |= abs(x[j] - reference) > limit
+        if outside:
+            break
+        i -= 16
+    for j in range(i - 1, -1, -1):
+        if abs(x[j] - reference) > limit:
+            return j
     return -1
