@@ -16,7 +16,7 @@ import json
 from quartercar.kernels import dyno as kd, folding as kf, integrator as ki, roads as kr
 print(json.dumps({d.__name__: sorted(map(str, d.signatures))
                   for d in (ki.integrate, ki.integrate_batch, kr.road_eval_many, kd.drive, kf.fold_histories,
-                            kf.last_outside)}))
+                            kf.fold_result)}))
 """
 
 # every law kind, every road kind, both initial states, gravity, the fixed-step

@@ -67,8 +67,10 @@ def precompile(part: str = "all") -> dict[str, int]:
         # the virtual damper rig and the identification of hysteretic laws (small: with this part)
         dyno.sine_test(law, 0.01, 1.0, samples_per_cycle=200)
         dyno.sine_test(hyst, 0.01, 1.0, samples_per_cycle=200)
-        # metrics() of a stored result (one signature for both layouts: with this part, off the long pole)
+        # metrics() of a stored result and the fold of a storing batch's histories (one signature
+        # each for both layouts: with this part, off the long pole)
         simulate(car, law, road, t_end=0.5).metrics()
+        batch.run_packed(batch.pack(car, [law], road), 0.5, store=True)
     if part in ("all", "stateful"):
         layouts.append((hyst, [hyst, hyst]))
     for single, laws in layouts:
@@ -80,7 +82,7 @@ def precompile(part: str = "all") -> dict[str, int]:
         batch.run_packed(packed, 0.5)
         batch.run_packed(packed, 0.5, store=True, metrics=False)
     return {d.__name__: len(d.signatures) for d in (ki.integrate, ki.integrate_batch, kroads.road_eval_many,
-                                                    kdyno.drive, kfolding.fold_histories)}
+                                                    kdyno.drive, kfolding.fold_histories, kfolding.fold_result)}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -67,20 +67,18 @@ _NO_METRICS = np.empty((0, 4))  # the kernel's metrics_out in the storing mode (
 # output rows of the metric quantities and of the events, for fold_histories
 _METRIC_ROWS = np.array([_ki.OUTPUT_NAMES.index(q) for q in _ki.METRIC_NAMES], dtype=np.int64)
 _CONTACT_ROW, _STOP_ROW = _ki.OUTPUT_NAMES.index("contact"), _ki.OUTPUT_NAMES.index("stop_force")
-# SimulationResult.metrics' keys per quantity, and the quantities' rows of the fold
-_METRIC_KEYS = tuple((f"peak_{q}", f"peak_abs_{q}", f"rms_{q}") for q in _metrics.QUANTITIES)
-_METRIC_FOLD_ROWS = tuple(_ki.METRIC_NAMES.index(q) for q in _metrics.QUANTITIES)
-_BODY_DISP_ROW, _BODY_DISP_FOLD = _ki.OUTPUT_NAMES.index("body_disp"), _ki.METRIC_NAMES.index("body_disp")
+# SimulationResult.metrics: its keys in the order of fold_result's values, the quantities'
+# output rows, and which of them settles
+_METRIC_KEYS = tuple(f"{m}_{q}" for q in _metrics.QUANTITIES for m in ("peak", "peak_abs", "rms"))
+_RESULT_ROWS = np.array([_ki.OUTPUT_NAMES.index(q) for q in _metrics.QUANTITIES], dtype=np.int64)
+_SETTLE_Q = _metrics.QUANTITIES.index("body_disp")
 
 
-def fold_stored(hist: np.ndarray, starts, stops, dts, acc: np.ndarray, weights: np.ndarray = _UNIFORM,
-                events: bool = True) -> None:
+def fold_stored(hist: np.ndarray, starts, stops, dts, acc: np.ndarray, weights: np.ndarray = _UNIFORM) -> None:
     """The kernel's metric accumulators ``acc`` (N, N_METRIC + 1, 4) of stored histories ``hist``
     (N, N_OUT, n), variant ``r`` over samples ``starts[r]:stops[r]`` of spacing ``dts[r]``
-    (:func:`.kernels.folding.fold_histories` with the output rows of this layout);
-    ``events=False`` where no run can have one (no lift-off, no stops): zero events."""
-    _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW if events else -1, _STOP_ROW, starts, stops, dts,
-                       weights, acc)
+    (:func:`.kernels.folding.fold_histories` with the output rows of this layout)."""
+    _kf.fold_histories(hist, _METRIC_ROWS, _CONTACT_ROW, _STOP_ROW, starts, stops, dts, weights, acc)
 
 
 @dataclass(frozen=True)
@@ -249,24 +247,14 @@ class SimulationResult:
             dt, w = float(t[1] - t[0]), _UNIFORM
         else:  # given output times: each point stands for the time around it
             dt, w = 0.0, _metrics.point_durations(t)
-        acc = np.empty((1, _ki.N_METRIC + 1, 4))
-        data = np.ascontiguousarray(self.data, dtype=float)
         # one compiled pass over the stored rows (the batches' storing runs fold the same way)
-        fold_stored(data[None], np.array([start]), np.array([stop]), np.array([dt]), acc, w, self._events)
-        out = {}
-        folded = acc[0].tolist()
-        for (peak, peak_abs, rms), (hi, lo, s2, cnt) in zip(_METRIC_KEYS, [folded[r] for r in _METRIC_FOLD_ROWS]):
-            out[peak] = hi
-            out[peak_abs] = -lo if -lo > hi else hi  # max(hi, -lo), without the call
-            out[rms] = math.sqrt(s2 / cnt)
-        # metrics.settling_time's definition, its max|x - ref| from the fold's extremes (exact: x - ref
-        # rounds monotonically in x) and the last sample outside the band found by a compiled search
-        x = data[_BODY_DISP_ROW, start:stop]
-        ref = float(x[-1])
-        hi, lo = folded[_BODY_DISP_FOLD][:2]
-        k = _kf.last_outside(x, ref, float(settling_band) * max(hi - ref, ref - lo))
+        values = _kf.fold_result(np.ascontiguousarray(self.data, dtype=float), _RESULT_ROWS,
+                                 _CONTACT_ROW if self._events else -1, _STOP_ROW, _SETTLE_Q, start, stop, dt, w,
+                                 float(settling_band)).tolist()
+        out = dict(zip(_METRIC_KEYS, values))
+        k = int(values[-4])
         out["settling_time_body_disp"] = float(t[start if k < 0 else min(start + k + 1, stop - 1)])
-        events = folded[_ki.N_METRIC]
+        events = values[-3:]
         out.update(airborne_time=events[0], liftoff_count=int(events[1]), stop_contacts=int(events[2]))
         if not comfort:
             if weighting is not None:

@@ -1,11 +1,13 @@
 """Metrics of the integrator: online, the max, min and sum of squares of the metric
 quantities, folded point by point or, on an affine step, per step from their
 polynomials in theta (see :func:`.integrator.integrate`); and the same accumulators
-of stored histories in one compiled pass (:func:`fold_histories`, for
-``SimulationResult.metrics`` and the batches that store). No I/O.
+of stored histories in one compiled pass (:func:`fold_histories`, for the batches
+that store; :func:`fold_result`, for ``SimulationResult.metrics``). No I/O.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -201,43 +203,78 @@ def fold_histories(hist, rows, contact_row, stop_row, starts, stops, dts, w, acc
     stops): zeros without reading the rows. ``w`` empty: each sample stands for
     ``dts[r]`` (count = samples); else ``w`` (n, one variant) is the time each one
     stands for, weighting the squares, the count and the airborne time."""
-    weighted = w.size > 0
     scratch = np.empty(2, np.int64)
     for r in range(hist.shape[0]):
-        h = hist[r]  # 2-D, C-contiguous: its row slices index as fast as 1-D arrays (hist[r, j, a:b] does not)
-        start, stop, dt = starts[r], stops[r], dts[r]
-        for q in range(rows.size):
-            x = h[rows[q], start:stop]
-            if weighted:
-                acc[r, q, 0], acc[r, q, 1], acc[r, q, 2], acc[r, q, 3] = _fold_row_weighted(x, w[start:stop])
-            else:
-                acc[r, q, 0], acc[r, q, 1], acc[r, q, 2] = _fold_row(x, scratch)
-                acc[r, q, 3] = x.size
-        e = rows.size
-        acc[r, e, :] = 0.0
-        if contact_row < 0:
-            continue
-        contact = h[contact_row, start:stop]
-        engaged = h[stop_row, start:stop]
-        n_air = 0
-        n_engaged = 0
-        for i in range(contact.size):  # a branch-free count first: most runs have no event
-            n_air += contact[i] == 0.0
-            n_engaged += engaged[i] != 0.0
-        air = n_air * dt
-        liftoffs = contacts = 0
-        if n_air:
-            air = 0.0
-            for i in range(contact.size):
-                if contact[i] == 0.0:
-                    air += w[start + i] if weighted else dt
-                    liftoffs += i > 0 and contact[i - 1] != 0.0
-        if n_engaged:
-            for i in range(1, engaged.size):
-                contacts += engaged[i - 1] == 0.0 and engaged[i] != 0.0
-        acc[r, e, 0] = air
-        acc[r, e, 1] = liftoffs
-        acc[r, e, 2] = contacts
+        # hist[r] is 2-D and C-contiguous: its row slices index as fast as 1-D arrays (hist[r, j, a:b] does not)
+        _fold_variant(hist[r], rows, contact_row, stop_row, starts[r], stops[r], dts[r], w, scratch, acc[r])
+
+
+@njit(cache=True, error_model="numpy")
+def fold_result(data, rows, contact_row, stop_row, settle_q, start, stop, dt, w, band):
+    """``SimulationResult.metrics``' kinematic values of one stored result ``data``
+    (N_OUT, n) over its samples ``start:stop``, in one call: per quantity (output row
+    ``rows[q]``) peak, absolute peak and RMS (``3 q`` to ``3 q + 2``); then the index,
+    from ``start``, of the last sample of quantity ``settle_q`` outside its settling
+    band (-1: none; :func:`quartercar.metrics.settling_time`: ``band`` times the
+    largest ``|x - x_end|``, which the fold's extremes give exactly, as ``x - x_end``
+    rounds monotonically in ``x``); then the events of :func:`fold_histories`."""
+    nq = rows.size
+    acc = np.empty((nq + 1, 4))
+    _fold_variant(data, rows, contact_row, stop_row, start, stop, dt, w, np.empty(2, np.int64), acc)
+    out = np.empty(3 * nq + 4)
+    for q in range(nq):
+        hi = acc[q, 0]
+        lo = acc[q, 1]
+        out[3 * q] = hi
+        out[3 * q + 1] = -lo if -lo > hi else hi  # Python's max(hi, -lo)
+        out[3 * q + 2] = math.sqrt(acc[q, 2] / acc[q, 3])
+    x = data[rows[settle_q], start:stop]
+    ref = x[-1]
+    hi = acc[settle_q, 0]
+    lo = acc[settle_q, 1]
+    out[3 * nq] = last_outside(x, ref, band * (ref - lo if ref - lo > hi - ref else hi - ref))
+    out[3 * nq + 1] = acc[nq, 0]
+    out[3 * nq + 2] = acc[nq, 1]
+    out[3 * nq + 3] = acc[nq, 2]
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def _fold_variant(h, rows, contact_row, stop_row, start, stop, dt, w, scratch, acc):
+    """One variant of :func:`fold_histories`: ``h`` (N_OUT, n), ``acc`` (N_METRIC + 1, 4)."""
+    weighted = w.size > 0
+    for q in range(rows.size):
+        x = h[rows[q], start:stop]
+        if weighted:
+            acc[q, 0], acc[q, 1], acc[q, 2], acc[q, 3] = _fold_row_weighted(x, w[start:stop])
+        else:
+            acc[q, 0], acc[q, 1], acc[q, 2] = _fold_row(x, scratch)
+            acc[q, 3] = x.size
+    e = rows.size
+    acc[e, :] = 0.0
+    if contact_row < 0:
+        return
+    contact = h[contact_row, start:stop]
+    engaged = h[stop_row, start:stop]
+    n_air = 0
+    n_engaged = 0
+    for i in range(contact.size):  # a branch-free count first: most runs have no event
+        n_air += contact[i] == 0.0
+        n_engaged += engaged[i] != 0.0
+    air = n_air * dt
+    liftoffs = contacts = 0
+    if n_air:
+        air = 0.0
+        for i in range(contact.size):
+            if contact[i] == 0.0:
+                air += w[start + i] if weighted else dt
+                liftoffs += i > 0 and contact[i - 1] != 0.0
+    if n_engaged:
+        for i in range(1, engaged.size):
+            contacts += engaged[i - 1] == 0.0 and engaged[i] != 0.0
+    acc[e, 0] = air
+    acc[e, 1] = liftoffs
+    acc[e, 2] = contacts
 
 
 @njit(cache=True, error_model="numpy")
