@@ -10,19 +10,20 @@ For each damper law of the paper, one 10 s paper-bump run with output on a
   from the equations at the sampled states;
 * quartercar: ``simulate()`` after warm-up, with its default tolerances
   (rtol 1e-7, atol 1e-10) and with ``MATCHED`` tolerances (rtol 3e-6,
-  atol 3e-9), still more accurate than the baseline on every law and
-  measure (the printed errors show it);
+  atol 3e-9), a fixed point of comparison: the printed errors show that a
+  stepped run is less accurate than the baseline there (the polynomial law);
 * "equal accuracy": the loosest tolerances of the ``LADDER`` (rtol, with atol
-  = 1e-3 rtol) at which quartercar is still at least as accurate as the
-  baseline on both printed measures (body acceleration and peaks), found per
-  law before the timing: the comparison the speed target names;
-* the same at ``MATCHED`` tolerances with ``exact_linear=False`` ("steps only"):
+  = 1e-3 rtol, from the default up) at which quartercar is still at least as
+  accurate as the baseline on both printed measures (body acceleration and
+  peaks), found per law before the timing: the comparison the speed target
+  names ("none" if not even the default is);
+* the same search with ``exact_linear=False`` ("steps", its rtol printed):
   Runge-Kutta everywhere. With the default ``exact_linear=True`` the linear law
   and the piecewise law in both forms take no step at all on this road (the bumps
   and flat stretches are crossed with the exact solution, :mod:`quartercar.kernels.lti`,
   the piecewise law band by band with the switches located on it,
   :mod:`quartercar.kernels.lti_bands`), so their "default", "matched" and "equal"
-  rows measure that exact path (tolerance-free) and "steps only" the integrator;
+  rows measure that exact path (tolerance-free) and "steps" the integrator;
 * accuracy of both against a reference: ``solve_ivp(method="DOP853",
   rtol=1e-12, atol=1e-14)`` integrated interval by interval between the
   road's breakpoints (so the reference never steps over a bump edge).
@@ -52,8 +53,7 @@ from timing import paper_laws  # benchmarks/timing.py, next to this script
 #: flat first 0.5 s; at atol 1e-9 the tolerance, not this limit, sets the step count)
 BASELINE = dict(method="RK45", rtol=1e-6, atol=1e-9, max_step=0.05)
 MATCHED = qc.SolverOptions(rtol=3e-6, atol=3e-9)
-STEPS_ONLY = qc.SolverOptions(rtol=3e-6, atol=3e-9, exact_linear=False)
-LADDER = (3e-6, 1e-5, 3e-5, 1e-4, 3e-4)
+LADDER = (1e-7, 2e-7, 3e-7, 5e-7, 7e-7, 1e-6, 1.5e-6, 2e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4)
 
 
 def plain_rhs(name, car, law):
@@ -133,11 +133,12 @@ def errors(r, a_ref, p_ref, scale):
     return np.abs(r.body_acc - a_ref).max() / scale, np.abs(peaks(y, r.body_acc) / p_ref - 1).max()
 
 
-def equal_accuracy(car, law, road, a_ref, p_ref, scale, e_b, ep_b):
-    """The loosest LADDER tolerances at least as accurate as the baseline on both measures."""
-    best = MATCHED
+def equal_accuracy(car, law, road, a_ref, p_ref, scale, e_b, ep_b, exact=True):
+    """The loosest LADDER tolerances at least as accurate as the baseline on both measures,
+    from the tightest up to the first that is not (None if the tightest is not)."""
+    best = None
     for rtol in LADDER:
-        opts = qc.SolverOptions(rtol=rtol, atol=1e-3 * rtol)
+        opts = qc.SolverOptions(rtol=rtol, atol=1e-3 * rtol, exact_linear=exact)
         e_q, ep_q = errors(qc.simulate(car, law, road, solver=opts), a_ref, p_ref, scale)
         if e_q > e_b or ep_q > ep_b:
             break
@@ -166,8 +167,13 @@ def main() -> None:
         e_b = np.abs(a_b - a_ref).max() / scale
         ep_b = np.abs(peaks(y_b, a_b) / p_ref - 1).max()
         equal = equal_accuracy(car, law, road, a_ref, p_ref, scale, e_b, ep_b)
-        opts_list = (("default", None), ("matched", MATCHED), (f"equal {equal.rtol:.0e}", equal),
-                     ("steps only", STEPS_ONLY))
+        stepped = equal_accuracy(car, law, road, a_ref, p_ref, scale, e_b, ep_b, exact=False)
+        opts_list = [("default", None), ("matched", MATCHED)]
+        for label, opts in (("equal", equal), ("steps", stepped)):
+            if opts is None:
+                print(f"{name}: not even the default tolerances are as accurate as the baseline ({label})")
+            else:
+                opts_list.append((f"{label} {opts.rtol:.2g}", opts))
         for _, opts in opts_list:
             qc.simulate(car, law, road, solver=opts)  # warm
         # Interleaved rounds: one baseline run, then 20 runs of each quartercar setting;
