@@ -198,8 +198,11 @@ def test_sigint_stops_a_long_simulate_with_exit_130_and_no_output(tmp_path):
                   '[damper]\ntype = "polynomial"\ncoefficients = [0.0, 1500.0, 0.0, 3000.0]\n')
     out = tmp_path / "run.csv"
     env = dict(os.environ, PYTHONPATH=PKG_PATH)
+    # the child gets SIGINT's default disposition, as in test_sweep: a parent process that ignores
+    # SIGINT passes SIG_IGN on, and Python then installs no KeyboardInterrupt handler
     proc = subprocess.Popen([sys.executable, "-m", "quartercar", "simulate", "--scenario", str(sc), "--out",
-                             str(out)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             str(out)], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     import queue
     import threading
 
