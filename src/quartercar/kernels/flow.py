@@ -27,7 +27,7 @@ SLIDE_REL = 1e-9
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def rhs(t, ts, y, car, grav, kind, law, seg, road, dy):
+def rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     """Eq. 6-7 right-hand side; returns ``(damper force, tyre force, x_r)``.
 
     ``ts`` (the start time of the step) selects the road interval (see
@@ -38,7 +38,10 @@ def rhs(t, ts, y, car, grav, kind, law, seg, road, dy):
     ms = car[0]
     mu = car[1]
     ks = car[2]
-    xr, xrd = road_eval(road, t, ts)
+    if flat:
+        xr, xrd = x0, 0.0
+    else:
+        xr, xrd = road_eval(road, t, ts)
     d = y[0] - y[2]
     tyre = tyre_force(car, xr, xrd, y[2], y[3])
     f, zd = law_eval(kind, law, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
@@ -68,7 +71,7 @@ def rhs(t, ts, y, car, grav, kind, law, seg, road, dy):
 @njit(cache=True, error_model="numpy")
 def rhs_call(t, ts, y, car, grav, kind, law, seg, road, dy):
     """:func:`rhs` as a real call, for rare paths (keeps the compiled kernel small)."""
-    return rhs(t, ts, y, car, grav, kind, law, seg, road, dy)
+    return rhs(t, ts, y, car, grav, kind, law, seg, road, dy, False, 0.0)
 
 
 @njit(cache=True, error_model="numpy")

@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 
 from . import modes as _md
+from .arith import dense, exp2_approx, fma, log2_approx
 from .flow import _event_values, _settle_segment, initial_segment, rhs, rhs_call
 from .folding import METRIC_NAMES as METRIC_NAMES  # the metric rows, read through this module
 from .folding import N_METRIC, emit_affine, fold_quantities, project_affine, write_metrics
@@ -117,14 +118,7 @@ SWITCH_RATE = 100_000.0  # 1/s
 # Grid points per exact stretch: a longer stretch is crossed in parts, so the abort
 # flag is seen within a fraction of a second
 EXACT_CHUNK = 1 << 20
-_LOG_ERR_MIN = math.log(1e-4)  # floor of the remembered error norm (Hairer's DOPRI5)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _dense(theta, y0, r2, r3, r4, r5, out):
-    th1 = 1.0 - theta
-    for i in range(y0.size):
-        out[i] = y0[i] + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])))
+_LOG_ERR_MIN = math.log2(1e-4)  # floor of the remembered error norm's log2 (Hairer's DOPRI5)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -268,7 +262,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     h_loc = 0.0  # step that ends at a located switching point (0: none)
     h_after = h  # proposal to resume with after a located step
     facmax = 5.0
-    log_err_old = _LOG_ERR_MIN  # log of the previous accepted step's error norm (floored)
+    log_err_old = _LOG_ERR_MIN  # log2 of the previous accepted step's error norm (floored)
     k_out = np.int64(0)  # not the literal 0, which would compile the exact path a second time
     need_k1 = True
     seg_next = seg
@@ -304,9 +298,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         affine, c0, c1 = law_affine(kind, law, seg)
         affine = affine and car[_md.W_ACTIVE] == 0.0
         linear_law = affine
-        x0 = 0.0
-        if affine:
-            affine, x0 = road_const(road, ts)
+        flat, x0 = road_const(road, ts)
+        affine = affine and flat
         # ... and if the system is linear up to the next breakpoint (a linear law segment on a
         # road of constants and sinusoids), the exact solution crosses the whole stretch, or
         # up to the first band edge the damper velocity reaches (see .lti and .lti_bands)
@@ -373,14 +366,14 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 s0 = s1 = s2 = s3 = 0.0
                 for j in range(st):
                     a = _A[st, j]
-                    s0 += a * k[j, 0]
-                    s1 += a * k[j, 1]
-                    s2 += a * k[j, 2]
-                    s3 += a * k[j, 3]
-                yt[0] = y[0] + h_step * s0
-                yt[1] = y[1] + h_step * s1
-                yt[2] = y[2] + h_step * s2
-                yt[3] = y[3] + h_step * s3
+                    s0 = fma(a, k[j, 0], s0)
+                    s1 = fma(a, k[j, 1], s1)
+                    s2 = fma(a, k[j, 2], s2)
+                    s3 = fma(a, k[j, 3], s3)
+                yt[0] = fma(h_step, s0, y[0])
+                yt[1] = fma(h_step, s1, y[1])
+                yt[2] = fma(h_step, s2, y[2])
+                yt[3] = fma(h_step, s3, y[3])
             else:
                 for i in range(ny):
                     stage_sum = 0.0
@@ -395,7 +388,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 k[st, 2] = yt[3]
             else:
                 tst = t1 if st >= 5 else t + _C[st] * h_step
-                rhs(tst, ts, yt, car, grav, kind, law, seg, road, k[st])
+                rhs(tst, ts, yt, car, grav, kind, law, seg, road, k[st], flat, x0)
         need_k1 = False
         for i in range(ny):
             y1[i] = yt[i]
@@ -428,10 +421,12 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 return
             continue
         # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation;
-        # one log and one exp stand in for two pow calls
-        lg = math.log(err)  # -inf for err = 0 (error_model numpy)
+        # in base 2 with the approximations of .arith (the factor to 1e-6), its exponent clamped
+        # where the bounds 0.2 and 5 apply anyway
+        lg = log2_approx(err)
         log_err = max(lg, _LOG_ERR_MIN)
-        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * math.exp(0.04 * log_err_old - 0.17 * lg)))
+        z = max(-8.0, min(8.0, 0.04 * log_err_old - 0.17 * lg))
+        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * exp2_approx(z)))
         facmax = 5.0
 
         # dense output coefficients
@@ -470,7 +465,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                             nudge *= 4.0
                         else:
                             theta = b_ - fb * (b_ - a_) / (fb - fa)
-                        _dense(theta, y, r2, r3, r4, r5, yt)
+                        dense(theta, y, r2, r3, r4, r5, yt)
                         if seg >= 0:  # inline (a call costs the atomic reference counts of its array arguments)
                             gl, gh = law_edge_values(kind, law, seg, yt)
                         else:
@@ -482,7 +477,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                     theta = b_
                 if seg >= 0:
                     edge_next = seg - 1 if down else seg
-                    _dense(theta, y, r2, r3, r4, r5, yt)  # the state just past the edge
+                    dense(theta, y, r2, r3, r4, r5, yt)  # the state just past the edge
                     seg_next = law_next_segment(kind, law, seg, down, yt)
                 else:
                     edge_next = -seg - 1
@@ -560,8 +555,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             if has_state(law):  # one body for both modes: the stateful laws' code inlined at one site (compile time)
                 if (k_out >= k_store) if store else (w0 <= tg <= w1):
                     theta = min((tg - t) * inv_hs, 1.0)
-                    _dense(theta, y, r2, r3, r4, r5, yt)
-                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law, seg, road, work)
+                    dense(theta, y, r2, r3, r4, r5, yt)
+                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law, seg, road, work, flat, x0)
                     if store:
                         write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
                         if has_modes:
@@ -578,8 +573,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             if store:
                 if k_out >= k_store:
                     theta = min((tg - t) * inv_hs, 1.0)
-                    _dense(theta, y, r2, r3, r4, r5, yt)
-                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work)
+                    dense(theta, y, r2, r3, r4, r5, yt)
+                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work, flat, x0)
                     write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
                     if has_modes:
                         out[12, k_out - k_store] = 0.0 if car[_md.W_SEG] != 0.0 else 1.0
@@ -588,8 +583,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 continue
             if w0 <= tg <= w1:
                 theta = min((tg - t) * inv_hs, 1.0)
-                _dense(theta, y, r2, r3, r4, r5, yt)
-                f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work)
+                dense(theta, y, r2, r3, r4, r5, yt)
+                f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work, flat, x0)
                 # metrics folded in memory: as loop-carried scalars they would spill registers
                 fold_quantities(fold, work[1], yt[0], yt[0] - yt[2], work[3], tyre, f, yt[1] - yt[3])
                 n_folded += 1.0

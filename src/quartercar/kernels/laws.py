@@ -54,6 +54,7 @@ from numba.core.errors import NumbaIRAssumptionWarning
 from numba.extending import overload
 
 from . import controlled as _ctl
+from .arith import fma
 
 # Inlining the stateful laws' overloads (typed inlining of code with branches and
 # loops) trips a pedantic scope check of Numba's SSA pass on the inlined helper
@@ -304,13 +305,20 @@ def law_segment_of(kind, p, s):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _poly(p, base, d, x):
-    """``sum_k p[base + k] x^k`` of the law's parameter row in either layout, by Horner from
-    the leading coefficient (no ``0 x + c`` at the head of the chain). The laws other than
-    kind 0 index their (1, P) parameter row in place: a row view ``p[0]`` costs an atomic
-    reference count per call."""
-    f = _ctl._pv(p, base + d)
-    for k in range(d - 1, -1, -1):
-        f = f * x + _ctl._pv(p, base + k)
+    """``sum_k p[base + k] x^k`` of the law's parameter row in either layout: Estrin's scheme
+    in fused multiply-adds, ``(p_{k-1} + p_k x)`` pairs by Horner in ``x^2``, whose chain of
+    dependent operations is half of Horner's (the stages of a step wait on the force). The
+    laws other than kind 0 index their (1, P) parameter row in place: a row view ``p[0]``
+    costs an atomic reference count per call."""
+    y = x * x
+    k = d - 1
+    f = _ctl._pv(p, np.uint64(base + d))  # unsigned indices: no code for negative ones
+    if d % 2 == 1:
+        f = fma(f, x, _ctl._pv(p, np.uint64(base + k)))
+        k -= 1
+    while k >= 1:
+        f = fma(f, y, fma(_ctl._pv(p, np.uint64(base + k)), x, _ctl._pv(p, np.uint64(base + k - 1))))
+        k -= 2
     return f
 
 
@@ -423,7 +431,7 @@ def _segment_force(q, seg, y):
     n = int(q[0])
     d = int(q[1])
     base = 2 + (n - 1) + seg * (d + 2)
-    return _poly(q, base + 1, d, (y[1] - y[3]) - q[base])
+    return _poly(q, base + 1, d, (y[1] - y[3]) - q[np.uint64(base)])
 
 
 @njit(cache=True, error_model="numpy", inline="always")

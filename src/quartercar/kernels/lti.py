@@ -85,7 +85,10 @@ def accelerations(car, grav, defl, tyre, f):
     from the deflection ``x_s - x_u`` (m), the tyre force and the damper force ``f`` (N).
     The one place the equations of motion are written: every kernel path calls it.
 
-    ``car`` is the integrator's [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u].
+    ``car`` is the integrator's [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u]. No fused multiply-add
+    here: rounded apart, ``(m_s g)(1/m_s) - g`` is exactly 0 for most cars (3 in 4 random ones),
+    so a car at rest in static equilibrium under gravity stays at rest; with one rounding it is
+    never 0, and an on-off law then switches on the velocities of 1e-16 m/s it leaves.
     """
     return (-car[2] * defl - f) * car[5] - grav, (car[2] * defl + tyre + f) * car[6] - grav
 
@@ -283,6 +286,7 @@ def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
     """Column ``kk`` of the integrator's output (OUTPUT_NAMES order) at time ``tg``: road
     ``xr``, state ``y``, body and wheel accelerations, damper and tyre forces (wheel on the
     ground, no stop force)."""
+    kk = np.uint64(kk)  # unsigned: no code for a negative index at each store
     out[0, kk] = tg
     out[1, kk] = xr
     out[2, kk] = y[0]

@@ -34,6 +34,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .arith import dense
 from .roads import road_eval
 from .roots import illinois_update
 
@@ -184,14 +185,6 @@ def _distances(car, j, s, g):
     return g - lo, (g - hi) if g < hi else max(g - hi, 1e-300)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _dense(theta, y0, r2, r3, r4, r5, out):
-    """Dense output at ``theta`` (the integrator's formula)."""
-    th1 = 1.0 - theta
-    for i in range(y0.size):
-        out[i] = y0[i] + theta * (r2[i] + th1 * (r3[i] + theta * (r4[i] + th1 * r5[i])))
-
-
 @njit(cache=True, error_model="numpy")
 def set_segments(car, t, y, road):
     """Segments of the state ``y`` at ``t`` (the run's start)."""
@@ -239,7 +232,7 @@ def locate(car, t, ts, h, y, y1, r2, r3, r4, r5, road, yt):
             a_ = 0.0
             b_ = min(1.0, th_best)  # only an earlier crossing matters
             if b_ < 1.0:
-                _dense(b_, y, r2, r3, r4, r5, yt)
+                dense(b_, y, r2, r3, r4, r5, yt)
                 gl, gh = _distances(car, j, s, _value(car, j, t + b_ * h, ts, yt, road))
                 fb = sgn * (gl if down else gh)
                 if fb <= 0.0:
@@ -249,7 +242,7 @@ def locate(car, t, ts, h, y, y1, r2, r3, r4, r5, road, yt):
                 theta = b_ - fb * (b_ - a_) / (fb - fa)
                 if not a_ < theta < b_:  # a start just short of the edge rounds theta onto a_: bisect
                     theta = 0.5 * (a_ + b_)
-                _dense(theta, y, r2, r3, r4, r5, yt)
+                dense(theta, y, r2, r3, r4, r5, yt)
                 gl, gh = _distances(car, j, s, _value(car, j, t + theta * h, ts, yt, road))
                 fm = sgn * (gl if down else gh)
                 a_, b_, fa, fb, side = illinois_update(theta, fm, a_, b_, fa, fb, side)
