@@ -88,7 +88,7 @@ def accelerations(car, grav, defl, tyre, f):
     ``car`` is the integrator's [m_s, m_u, k_s, k_t, c_t, 1/m_s, 1/m_u]. No fused multiply-add
     here: rounded apart, ``(m_s g)(1/m_s) - g`` is exactly 0 for most cars (3 in 4 random ones),
     so a car at rest in static equilibrium under gravity stays at rest; with one rounding it is
-    never 0, and an on-off law then switches on the velocities of 1e-16 m/s it leaves.
+    never 0, and an on-off law then switches on the rounding-level velocities that follow.
     """
     return (-car[2] * defl - f) * car[5] - grav, (car[2] * defl + tyre + f) * car[6] - grav
 
