@@ -51,6 +51,24 @@ def _from_bits(typingctx, b):
     return types.float64(types.int64), codegen
 
 
+@intrinsic
+def borrowed(typingctx, a):
+    """A view of array ``a`` without its reference count (a null meminfo): passed to a compiled
+    call, it costs no atomic increment and decrement of the count (locked instructions, which
+    stall the pipeline). Valid while ``a`` lives: only for a call that keeps no reference."""
+    if not isinstance(a, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        src = context.make_array(signature.args[0])(context, builder, value=args[0])
+        view = context.make_array(signature.return_type)(context, builder, value=args[0])
+        view.meminfo = ir.Constant(src.meminfo.type, None)
+        view.parent = ir.Constant(src.parent.type, None)
+        return view._getvalue()
+
+    return a(a), codegen
+
+
 # Least-squares Chebyshev fits (numpy.polynomial, 200,001 points on [0, 1], converted to
 # the power basis), written out so that every machine uses the same bits:
 # log2(1 + u) to 5.1e-6 absolute, 2^u to 2.3e-7 relative (tests/test_arith.py).

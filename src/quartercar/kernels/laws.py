@@ -48,13 +48,14 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from llvmlite import ir as llir
 from numba import njit
-from numba.core import types
+from numba.core import cgutils, types
 from numba.core.errors import NumbaIRAssumptionWarning
-from numba.extending import overload
+from numba.extending import intrinsic, overload
 
 from . import controlled as _ctl
-from .arith import fma
+from .arith import borrowed, fma
 
 # Inlining the stateful laws' overloads (typed inlining of code with branches and
 # loops) trips a pedantic scope check of Numba's SSA pass on the inlined helper
@@ -248,6 +249,14 @@ def law_slide_step_ok(kind, y0, y1):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def law_step_may_fail(kind, stateful, seg):
+    """True where :func:`law_step_ok` can refuse a step: a sliding mode, or kind 4 (``stateful``:
+    the 2-D layout). Scalars only: the integrator asks law_step_ok just there, since the
+    references to its inlined array arguments cost atomic operations at every step."""
+    return seg < 0 or (stateful and kind == _ctl.KIND_CLIPPED)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def law_step_ok(kind, p, seg, y0, y1):
     """False if a step from ``y0`` to ``y1`` in segment ``seg`` must be shortened: a sliding
     mode (:func:`law_slide_step_ok`), or kind 4 crossing two edges (see
@@ -418,10 +427,44 @@ def _stateful_eval(kind, p, seg, y):  # pragma: no cover - replaced by the overl
     return np.nan, (0.0, 0.0, 0.0)
 
 
+# Not cached: a function loaded from the cache is machine code, which LLVM cannot inline
+# (it is compiled only when a kernel that calls it is, and those are cached)
+@njit(cache=False, error_model="numpy")
+def _other_eval_call(kind, p, seg, y):
+    """:func:`_other_eval` as one compiled function per signature (see _other_eval_inlined)."""
+    return _other_eval(kind, p, seg, y)
+
+
+@intrinsic
+def _other_eval_inlined(typingctx, kind, p, seg, y):
+    """A call of :func:`_other_eval_call` through an always-inline call site. Numba then types
+    and lowers the stateful laws once, and LLVM inlines them at each site: inlined by Numba
+    (``inline='always'``), they were typed and lowered at every site, 40 % of the install's
+    compile time; as a plain call they ran 14-25 % slower (the call, and loop-invariant loads
+    of the law's parameters repeated at every evaluation)."""
+    argtys = tuple(types.unliteral(a) for a in (kind, p, seg, y))
+    _other_eval_call.compile(argtys)
+    cres = _other_eval_call.overloads[argtys]
+
+    def codegen(context, builder, signature, args):
+        context.active_code_library.add_linking_library(cres.library)
+        fn = context.declare_function(builder.module, cres.fndesc)
+        status, res = context.call_conv.call_function(builder, fn, cres.signature.return_type, argtys, args)
+        for ins in reversed(builder.block.instructions):
+            if isinstance(ins, llir.CallInstr) and ins.callee is fn:
+                ins.attributes.add("alwaysinline")
+                break
+        with cgutils.if_unlikely(builder, status.is_error):
+            context.call_conv.return_status_propagate(builder, status)
+        return res
+
+    return cres.signature.return_type(*argtys), codegen
+
+
 @overload(_stateful_eval, inline=_inline_if_2d)
 def _stateful_eval_ov(kind, p, seg, y):
     if isinstance(p, types.Array) and p.ndim == 2:
-        return lambda kind, p, seg, y: _other_eval(kind, p, seg, y)
+        return lambda kind, p, seg, y: _other_eval_inlined(kind, p, seg, y)
     return lambda kind, p, seg, y: (np.nan, (0.0, 0.0, 0.0))
 
 
@@ -455,6 +498,7 @@ def law_eval(kind, p, seg, y):
     :data:`MAX_STATES`; 0 past the law's own and for memoryless laws). One call site
     per right-hand side keeps the stateful code inlined once there (compile time)."""
     if has_state(p):  # a compile-time constant: one branch per layout
-        return _stateful_eval(kind, p, seg, y)
+        # views without reference counts: no atomic operations around the call (_other_eval_inlined)
+        return _stateful_eval(kind, borrowed(p), seg, borrowed(y))
     return _segment_force(law_params(p), seg, y), (0.0, 0.0, 0.0)
 

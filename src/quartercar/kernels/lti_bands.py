@@ -281,7 +281,8 @@ def advance_bands(car, grav, c0, c1, x0, n_ph, phasors, mats, work, cw, lo, hi, 
     a = mats[0]
     d_eq, xu_eq = static_equilibrium(car, grav, c0, x0)
     yeq0 = xu_eq + d_eq
-    # cw[q]: Y_q (0-3), z_q at the current point (4), z_q at the interval start (5), w_q (6), z_q's rotation over h_s (7)
+    # cw[q]: Y_q (0-3), z_q at the current point (4), z_q at the interval start (5), w_q (6),
+    # z_q's rotation over h_s (7)
     for q in range(n_ph):
         # a road faster than the lattice resolves (a sample may hide crossings), or a resonance: step
         if abs(phasors[2, q]) * hs > SAMPLE_NORM or not _particular(a, car, phasors[2, q], cw[q]):
