@@ -14,7 +14,7 @@ import math
 
 from llvmlite import ir
 from numba import njit
-from numba.core import types
+from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 _DBL = ir.DoubleType()
@@ -60,13 +60,46 @@ def borrowed(typingctx, a):
         return None
 
     def codegen(context, builder, signature, args):
-        src = context.make_array(signature.args[0])(context, builder, value=args[0])
-        view = context.make_array(signature.return_type)(context, builder, value=args[0])
-        view.meminfo = ir.Constant(src.meminfo.type, None)
-        view.parent = ir.Constant(src.parent.type, None)
-        return view._getvalue()
+        return _borrowed_value(context, builder, a, args[0])
 
     return a(a), codegen
+
+
+def _borrowed_value(context, builder, ty, value):
+    """The LLVM value of :func:`borrowed` for array type ``ty``."""
+    view = context.make_array(ty)(context, builder, value=value)
+    view.meminfo = ir.Constant(view.meminfo.type, None)
+    view.parent = ir.Constant(view.parent.type, None)
+    return view._getvalue()
+
+
+def inline_call(disp, args):
+    """``(signature, codegen)`` of an intrinsic that calls the compiled function ``disp`` with
+    arguments of types ``args`` through an always-inline call site, its arrays as
+    :func:`borrowed` views. Numba then types and lowers ``disp`` once per signature and LLVM
+    inlines it at each site; Numba's own ``inline='always'`` types and lowers a copy at every
+    site (the install's compile time). ``disp`` must not cache (``cache=False``): code loaded
+    from the cache is machine code, which LLVM cannot inline; it keeps no reference to its
+    arrays."""
+    argtys = tuple(types.unliteral(a) for a in args)
+    disp.compile(argtys)
+    cres = disp.overloads[argtys]
+
+    def codegen(context, builder, signature, llargs):
+        context.active_code_library.add_linking_library(cres.library)
+        fn = context.declare_function(builder.module, cres.fndesc)
+        views = [_borrowed_value(context, builder, ty, v) if isinstance(ty, types.Array) else v
+                 for ty, v in zip(argtys, llargs)]
+        status, res = context.call_conv.call_function(builder, fn, cres.signature.return_type, argtys, views)
+        for ins in reversed(builder.block.instructions):
+            if isinstance(ins, ir.CallInstr) and ins.callee is fn:
+                ins.attributes.add("alwaysinline")
+                break
+        with cgutils.if_unlikely(builder, status.is_error):
+            context.call_conv.return_status_propagate(builder, status)
+        return res
+
+    return cres.signature.return_type(*argtys), codegen
 
 
 # Least-squares Chebyshev fits (numpy.polynomial, 200,001 points on [0, 1], converted to

@@ -6,8 +6,10 @@ switching surfaces of the damper law: where a step leaves its segment, and which
 from __future__ import annotations
 
 from numba import njit
+from numba.extending import intrinsic
 
 from . import modes as _md
+from .arith import inline_call
 from .laws import (
     law_can_slide,
     law_edge_values,
@@ -26,8 +28,14 @@ from .roads import road_eval
 SLIDE_REL = 1e-9
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
+@intrinsic
+def rhs(typingctx, t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
+    """:func:`_rhs`, inlined by LLVM at each site (see :func:`.arith.inline_call`)."""
+    return inline_call(_rhs, (t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0))
+
+
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
+def _rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     """Eq. 6-7 right-hand side; returns ``(damper force, tyre force, x_r)``.
 
     ``ts`` (the start time of the step) selects the road interval (see

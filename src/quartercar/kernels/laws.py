@@ -48,14 +48,13 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from llvmlite import ir as llir
 from numba import njit
-from numba.core import cgutils, types
+from numba.core import types
 from numba.core.errors import NumbaIRAssumptionWarning
 from numba.extending import intrinsic, overload
 
 from . import controlled as _ctl
-from .arith import borrowed, fma
+from .arith import borrowed, fma, inline_call
 
 # Inlining the stateful laws' overloads (typed inlining of code with branches and
 # loops) trips a pedantic scope check of Numba's SSA pass on the inlined helper
@@ -427,9 +426,7 @@ def _stateful_eval(kind, p, seg, y):  # pragma: no cover - replaced by the overl
     return np.nan, (0.0, 0.0, 0.0)
 
 
-# Not cached: a function loaded from the cache is machine code, which LLVM cannot inline
-# (it is compiled only when a kernel that calls it is, and those are cached)
-@njit(cache=False, error_model="numpy")
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
 def _other_eval_call(kind, p, seg, y):
     """:func:`_other_eval` as one compiled function per signature (see _other_eval_inlined)."""
     return _other_eval(kind, p, seg, y)
@@ -437,28 +434,11 @@ def _other_eval_call(kind, p, seg, y):
 
 @intrinsic
 def _other_eval_inlined(typingctx, kind, p, seg, y):
-    """A call of :func:`_other_eval_call` through an always-inline call site. Numba then types
-    and lowers the stateful laws once, and LLVM inlines them at each site: inlined by Numba
-    (``inline='always'``), they were typed and lowered at every site, 40 % of the install's
-    compile time; as a plain call they ran 14-25 % slower (the call, and loop-invariant loads
-    of the law's parameters repeated at every evaluation)."""
-    argtys = tuple(types.unliteral(a) for a in (kind, p, seg, y))
-    _other_eval_call.compile(argtys)
-    cres = _other_eval_call.overloads[argtys]
-
-    def codegen(context, builder, signature, args):
-        context.active_code_library.add_linking_library(cres.library)
-        fn = context.declare_function(builder.module, cres.fndesc)
-        status, res = context.call_conv.call_function(builder, fn, cres.signature.return_type, argtys, args)
-        for ins in reversed(builder.block.instructions):
-            if isinstance(ins, llir.CallInstr) and ins.callee is fn:
-                ins.attributes.add("alwaysinline")
-                break
-        with cgutils.if_unlikely(builder, status.is_error):
-            context.call_conv.return_status_propagate(builder, status)
-        return res
-
-    return cres.signature.return_type(*argtys), codegen
+    """:func:`_other_eval_call`, inlined by LLVM at each site (:func:`.arith.inline_call`).
+    Inlined by Numba (``inline='always'``) the stateful laws were typed and lowered at every
+    site, 40 % of the install's compile time; as a plain call they ran 14-25 % slower (the
+    call, and loads of the law's parameters repeated at every evaluation)."""
+    return inline_call(_other_eval_call, (kind, p, seg, y))
 
 
 @overload(_stateful_eval, inline=_inline_if_2d)
