@@ -29,7 +29,7 @@ class BuildPyPrecompiled(build_py):
         env = dict(os.environ)
         env.pop("NUMBA_CACHE_DIR", None)  # the cache must land next to the sources
         env["PYTHONPATH"] = os.pathsep.join(p for p in (os.path.abspath(self.build_lib), env.get("PYTHONPATH")) if p)
-        print("quartercar: compiling the kernels (about 3 to 4 minutes on 2 cores; "
+        print("quartercar: compiling the kernels (about 1 minute on 2 cores; "
               "QUARTERCAR_NO_PRECOMPILE=1 skips it)", file=sys.stderr, flush=True)
         proc = subprocess.Popen([sys.executable, "-m", "quartercar.precompile"], env=env)
         with _terminal() as tty:
@@ -37,7 +37,7 @@ class BuildPyPrecompiled(build_py):
             while proc.poll() is None:
                 if tty is not None:  # pip hides a backend's output without -v; the terminal still shows the wait
                     tty.write(f"\rquartercar: compiling the simulation kernels, {time.monotonic() - t0:4.0f} s "
-                              "(about 3 to 4 minutes on 2 cores)")
+                              "(about 1 minute on 2 cores)")
                     tty.flush()
                 time.sleep(1.0)
             if tty is not None:

@@ -3,8 +3,8 @@
 ``pip install`` runs this once, while it builds the package (``setup.py``), so
 the compiled code ships inside the installed package and a user's first
 :func:`~quartercar.simulate` loads it in about half a second instead of
-compiling it (about 1.5 minutes on 2 cores for a memoryless law, 3.5 more for the
-first law with a state). Run it yourself after an editable install, or on a
+compiling it (about 30 s for a memoryless law, 50 s for the first law with a state,
+on the 2-core machine of the README's figures). Run it yourself after an editable install, or on a
 machine with another CPU type (Numba keys its cache on the CPU and its features
 and then compiles afresh)::
 
@@ -25,9 +25,9 @@ import time
 import numpy as np
 
 # One compiled integrator per parameter layout (the storing and the metrics-only
-# modes share it), and the 2-D layout's, with every stateful law inlined, takes
-# the longest: two processes at once compile one layout each, the 1-D one with the
-# rest; a last pass in one process then loads both (and compiles what failed).
+# modes share it), and the 2-D layout's, with the stateful laws, takes the longest:
+# two processes at once compile one layout each, the 1-D one with the rest; a last
+# pass in one process then loads both (and compiles what failed).
 PARTS = ("memoryless", "stateful")
 
 
