@@ -11,6 +11,7 @@ from numba.extending import intrinsic
 from . import modes as _md
 from .arith import inline_call
 from .laws import (
+    segment_force_rows,
     law_can_slide,
     law_edge_values,
     law_edges,
@@ -134,3 +135,36 @@ def initial_segment(t, y, car, grav, kind, law, road, work):
         if law_switch_rate(kind, work) < 0.0:
             seg = _settle_segment(t, t, y, car, grav, kind, law, seg, seg - 1, seg - 1, road, work)
     return seg
+
+
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
+def _road_at(road, t, ts, flat, x0):
+    if flat:
+        return x0, 0.0
+    return road_eval(road, t, ts)
+
+
+@intrinsic
+def road_at(typingctx, road, t, ts, flat, x0):
+    """``(x_r, x_r')`` at ``t`` as :func:`rhs` takes them (``x0`` on a flat interval)."""
+    return inline_call(_road_at, (road, t, ts, flat, x0))
+
+
+@njit(cache=True, error_model="numpy")
+def finish_rows(out, car, grav, q, n):
+    """Rows 4 and 7-13 of the first ``n`` output columns from rows 1-3, 5 and 6 (road,
+    states) and the road velocity left in row 11, for a memoryless one-segment law without
+    lift-off and stops: per element the operations of :func:`rhs` and
+    :func:`.lti.write_row` (the same bits), as loops over the columns that vectorise
+    (computed per grid point inside the step loop, they were a fifth of a polynomial run)."""
+    for j in range(n):
+        out[8, j] = out[2, j] - out[5, j]
+        out[9, j] = out[3, j] - out[6, j]
+        out[11, j] = tyre_force(car, out[1, j], out[11, j], out[5, j], out[6, j])
+    segment_force_rows(q, 0, out[9], out[10], n)
+    for j in range(n):
+        acc_s, acc_u = accelerations(car, grav, out[8, j], out[11, j], out[10, j] + 0.0)
+        out[4, j] = acc_s
+        out[7, j] = acc_u
+        out[12, j] = 1.0
+        out[13, j] = 0.0

@@ -330,6 +330,35 @@ def _poly(p, base, d, x):
     return f
 
 
+@njit(cache=True, error_model="numpy")
+def segment_force_rows(q, seg, v, f, n):
+    """``f[:n]``: kind 0's force in segment ``seg`` at the damper velocities ``v[:n]``, each
+    element by the operations of :func:`_poly` (the same bits), a coefficient pair at a time
+    over all elements (loops that vectorise)."""
+    nb = int(q[0])
+    d = int(q[1])
+    base = 2 + (nb - 1) + seg * (d + 2)
+    v0 = q[np.uint64(base)]
+    c = base + 1
+    top = q[np.uint64(c + d)]
+    k = d - 1
+    if d % 2 == 1:
+        ck = q[np.uint64(c + k)]
+        for j in range(n):
+            f[j] = fma(top, v[j] - v0, ck)
+        k -= 1
+    else:
+        for j in range(n):
+            f[j] = top
+    while k >= 1:
+        ck = q[np.uint64(c + k)]
+        ck1 = q[np.uint64(c + k - 1)]
+        for j in range(n):
+            x = v[j] - v0
+            f[j] = fma(f[j], x * x, fma(ck, x, ck1))
+        k -= 2
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _poly_deriv(p, base, d, x):
     """Derivative of :func:`_poly` with respect to ``x``."""
