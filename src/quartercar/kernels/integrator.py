@@ -167,10 +167,54 @@ def _check_state(t, ts, y, car, grav, kind, law, seg, road, work, info):
 
 # No fastmath (here and in every kernel module): with IEEE arithmetic a result does not
 # depend on how LLVM optimised the code, so a cached and a fresh compile agree to the bit.
-@njit(cache=True, error_model="numpy", nogil=True)
-def _run(model, grid, tolerances, window, out, metrics_out, info):
-    """:func:`integrate`'s run; returns the grid points passed and whether rows wait for
-    :func:`.flow.finish_rows`."""
+@njit(cache=True, error_model="numpy")
+def _finish(defer, out, car, grav, law, k_out, k_store):
+    """At every exit of :func:`integrate`, whatever the status (a failed run's stored columns
+    are complete too): the rows that a deferring run leaves to :func:`.flow.finish_rows`."""
+    if defer:
+        finish_rows(out, car, grav, law_params(law), max(k_out - k_store, 0))
+
+
+@njit(cache=True, error_model="numpy", nogil=True)  # nogil: the SIGINT watcher thread runs meanwhile
+def integrate(model, grid, tolerances, window, out, metrics_out, info):
+    """Integrate one quarter car from ``t = 0`` to ``t_end``.
+
+    Parameters
+    ----------
+    model : tuple ``(car, grav, kind, law, road, breaks, y_init)``
+        ``car`` [m_s, m_u, k_s, k_t, c_t] (kg, N/m, N s/m), then lift-off and stops (:mod:`.modes`);
+        ``grav`` gravity, m/s^2
+        (0 = none); ``kind, law`` the damper law (see :mod:`.laws`); ``road`` the packed
+        road (see :mod:`.roads`); ``breaks`` sorted road breakpoints, s (may be padded
+        with ``inf``); ``y_init`` the initial state ``[x_s, x_s', x_u, x_u', z...]``.
+    grid : tuple ``(t_end, dt_out, n_out, k_store, t_eval)``
+        End time (s), output spacing (s), number of grid points, first grid point
+        stored (see the modes below), and ``t_eval``: empty for the uniform grid
+        ``k dt_out``, else the ``n_out`` increasing output times in ``[0, t_end]``, s
+        (``dt_out`` then only scales the end-point tolerance and the first step).
+    tolerances : tuple ``(rtol, atol, hmax, hfixed, max_steps, exact)``
+        Error tolerances (adaptive mode); largest step, s; fixed step, s (> 0 selects
+        fixed-step mode); most steps (attempts, accepted or not) before
+        STATUS_MAXSTEPS; ``exact``: in adaptive mode, cross a stretch where the law is
+        linear in its segment (``c0 + c1 v``) and the road a sum of constants and
+        sinusoids with the exact solution instead of steps (see :mod:`.lti`); with
+        several segments up to the first band edge, located on it (see
+        :mod:`.lti_bands`; sliding modes step, and so do output times ``t_eval``).
+    window : tuple ``(w0, w1)``
+        Metric window, s.
+    out, metrics_out : two modes, told apart by ``out``. Storing: ``out`` (N_OUT, n_out - k_store),
+        at least one column: write the grid points ``k >= k_store`` into it (``metrics_out``,
+        any (., 4) array, is not touched). Metrics only: ``out`` (N_OUT, 0) and
+        ``metrics_out`` (N_METRIC, 4): accumulate the max, min, sum of squares and (row 0
+        only) count of the METRIC_NAMES quantities in the window. The mode is a run-time
+        flag, so both modes share one compiled specialisation per parameter layout (a
+        specialisation per mode doubled the install's compile time).
+    info : (N_INFO,) status, failure time, failing component, step counters; a
+        non-zero ``info[INFO_ABORT]`` (set from another thread) stops the run with
+        STATUS_ABORTED. A state beyond the LIMIT_* bounds stops it with
+        STATUS_DIVERGED, more segment switches than SWITCH_ALLOWANCE + SWITCH_RATE t
+        with STATUS_CHATTER.
+    """
     car_in, grav, kind, law, road, breaks, y_init = model
     t_end, dt_out, n_out, k_store, t_eval = grid
     rtol, atol, hmax, hfixed, max_steps, exact = tolerances
@@ -225,7 +269,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
     if has_modes:
         _md.set_segments(car, t, y, road)
     if not _check_state(t, t, y, car, grav, kind, law, seg, road, work, info):
-        return k_out, defer
+        return _finish(defer, out, car, grav, law, k_out, k_store)
 
     adaptive = hfixed <= 0.0
     h = hfixed if not adaptive else min(hmax, dt_out, 1e-3)  # proposed step
@@ -248,7 +292,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
         if n_steps > max_steps or info[INFO_ABORT] != 0.0:
             info[INFO_STATUS] = STATUS_MAXSTEPS if n_steps > max_steps else STATUS_ABORTED
             info[INFO_T] = t
-            return k_out, defer
+            return _finish(defer, out, car, grav, law, k_out, k_store)
         info[INFO_NOW] = t
         # actual step: the proposal, clipped at the next road breakpoint and t_end
         t_lim = t_end
@@ -309,14 +353,14 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
                 if has_modes and not store:
                     _md.count_events(events, car, n_pts, dt_out)
                 if not _check_state(t_new, ts, y, car, grav, kind, law, seg, road, work, info):
-                    return k_out, defer
+                    return _finish(defer, out, car, grav, law, k_out, k_store)
                 need_k1 = True
                 n_inplace = 0
                 if sdir != 0:  # v reached a band edge at t_new: switch there as a located step does
                     n_xinplace = n_xinplace + 1 if t_new - t <= 1e-13 * max(1.0, t) else 0
                     t = t_new
                     if not _count_switch(info, t):
-                        return k_out, defer
+                        return _finish(defer, out, car, grav, law, k_out, k_store)
                     edge_next = seg - 1 if sdir < 0 else seg
                     seg = _settle_segment(t, ts, y, car, grav, kind, law, seg, seg - 1 if sdir < 0 else seg + 1,
                                           edge_next, road, work)
@@ -376,7 +420,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_STATUS] = STATUS_NONFINITE
             info[INFO_T] = t
             info[INFO_COMPONENT] = bad
-            return k_out, defer
+            return _finish(defer, out, car, grav, law, k_out, k_store)
         if law_step_may_fail(kind, has_state(law), seg) and not law_step_ok(kind, law, seg, y, y1):  # e.g. a sliding
             # mode that cannot last this long: reject
             err = max(err, 32.0)
@@ -388,7 +432,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
             if h < MIN_STEP_REL * max(1.0, t):
                 info[INFO_STATUS] = STATUS_STEPSIZE
                 info[INFO_T] = t
-                return k_out, defer
+                return _finish(defer, out, car, grav, law, k_out, k_store)
             continue
         # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation;
         # in base 2 with the approximations of .arith (the factor to 1e-6), its exponent clamped
@@ -453,7 +497,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
                     edge_next = -seg - 1
                     seg_next = edge_next if down else edge_next + 1
                 if not _count_switch(info, t):
-                    return k_out, defer
+                    return _finish(defer, out, car, grav, law, k_out, k_store)
                 if theta * h_step <= 1e-13 * max(1.0, t) and n_inplace <= 4:
                     # switch in place, no step
                     n_inplace += 1
@@ -471,7 +515,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
             jm, upm, theta = _md.locate(car, t, ts, h_step, y, y1, r2, r3, r4, r5, road, yt)
             if jm >= 0:
                 if not _count_switch(info, t):
-                    return k_out, defer
+                    return _finish(defer, out, car, grav, law, k_out, k_store)
                 if theta * h_step <= 1e-13 * max(1.0, t) and m_inplace <= 4:
                     m_inplace += 1  # switch in place (the right-hand side is continuous there), no step
                     _md.switch(car, jm, upm)
@@ -493,7 +537,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_STATUS] = STATUS_DIVERGED if bad >= ny or math.isfinite(y1[bad]) else STATUS_NONFINITE
             info[INFO_T] = t1
             info[INFO_COMPONENT] = bad
-            return k_out, defer
+            return _finish(defer, out, car, grav, law, k_out, k_store)
         log_err_old, n_before = log_err, n_folded
         inv_hs = 1.0 / h_step
         last = t1 >= t_end
@@ -599,53 +643,7 @@ def _run(model, grid, tolerances, window, out, metrics_out, info):
             write_metrics(metrics_out, q, fold[0, q], fold[1, q], fold[2, q])
         metrics_out[0, 3] = n_folded
         _md.write_events(metrics_out, N_METRIC, events)
-    return k_out, defer
-
-
-@njit(cache=True, error_model="numpy", nogil=True)  # nogil: the SIGINT watcher thread runs meanwhile
-def integrate(model, grid, tolerances, window, out, metrics_out, info):
-    """Integrate one quarter car from ``t = 0`` to ``t_end``.
-
-    Parameters
-    ----------
-    model : tuple ``(car, grav, kind, law, road, breaks, y_init)``
-        ``car`` [m_s, m_u, k_s, k_t, c_t] (kg, N/m, N s/m), then lift-off and stops (:mod:`.modes`);
-        ``grav`` gravity, m/s^2
-        (0 = none); ``kind, law`` the damper law (see :mod:`.laws`); ``road`` the packed
-        road (see :mod:`.roads`); ``breaks`` sorted road breakpoints, s (may be padded
-        with ``inf``); ``y_init`` the initial state ``[x_s, x_s', x_u, x_u', z...]``.
-    grid : tuple ``(t_end, dt_out, n_out, k_store, t_eval)``
-        End time (s), output spacing (s), number of grid points, first grid point
-        stored (see the modes below), and ``t_eval``: empty for the uniform grid
-        ``k dt_out``, else the ``n_out`` increasing output times in ``[0, t_end]``, s
-        (``dt_out`` then only scales the end-point tolerance and the first step).
-    tolerances : tuple ``(rtol, atol, hmax, hfixed, max_steps, exact)``
-        Error tolerances (adaptive mode); largest step, s; fixed step, s (> 0 selects
-        fixed-step mode); most steps (attempts, accepted or not) before
-        STATUS_MAXSTEPS; ``exact``: in adaptive mode, cross a stretch where the law is
-        linear in its segment (``c0 + c1 v``) and the road a sum of constants and
-        sinusoids with the exact solution instead of steps (see :mod:`.lti`); with
-        several segments up to the first band edge, located on it (see
-        :mod:`.lti_bands`; sliding modes step, and so do output times ``t_eval``).
-    window : tuple ``(w0, w1)``
-        Metric window, s.
-    out, metrics_out : two modes, told apart by ``out``. Storing: ``out`` (N_OUT, n_out - k_store),
-        at least one column: write the grid points ``k >= k_store`` into it (``metrics_out``,
-        any (., 4) array, is not touched). Metrics only: ``out`` (N_OUT, 0) and
-        ``metrics_out`` (N_METRIC, 4): accumulate the max, min, sum of squares and (row 0
-        only) count of the METRIC_NAMES quantities in the window. The mode is a run-time
-        flag, so both modes share one compiled specialisation per parameter layout (a
-        specialisation per mode doubled the install's compile time).
-    info : (N_INFO,) status, failure time, failing component, step counters; a
-        non-zero ``info[INFO_ABORT]`` (set from another thread) stops the run with
-        STATUS_ABORTED. A state beyond the LIMIT_* bounds stops it with
-        STATUS_DIVERGED, more segment switches than SWITCH_ALLOWANCE + SWITCH_RATE t
-        with STATUS_CHATTER.
-    """
-    k_out, defer = _run(model, grid, tolerances, window, out, metrics_out, info)
-    if defer:  # whatever the status: a failed run's stored columns are complete too
-        t_end, dt_out, n_out, k_store, t_eval = grid
-        finish_rows(out, _md.work_car(model[0], model[1]), model[1], law_params(model[3]), max(k_out - k_store, 0))
+    return _finish(defer, out, car, grav, law, k_out, k_store)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
