@@ -138,7 +138,7 @@ def _pv(p, i):  # pragma: no cover - replaced by the overload inside compiled co
 
 # The functions reachable from the 1-D layout's integrator (switching variable,
 # edges) must type for a 1-D array too, though they never run there.
-@overload(_pv, inline="always")
+@overload(_pv)  # a call that LLVM inlines: typed once per signature, not at each of its sites
 def _pv_ov(p, i):
     if isinstance(p, types.Array) and p.ndim == 2:
         return lambda p, i: p[0, i]
