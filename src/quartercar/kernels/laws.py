@@ -87,7 +87,7 @@ def law_params(p):  # pragma: no cover - replaced by the overload inside compile
     return p if np.ndim(p) == 1 else p[0]
 
 
-@overload(has_state, inline="always")
+@overload(has_state)  # a call that LLVM inlines and folds: typed once, not at each use
 def _has_state_ov(p):
     if isinstance(p, types.Array) and p.ndim == 2:
         return lambda p: True
