@@ -29,6 +29,21 @@ from .roads import road_eval
 SLIDE_REL = 1e-9
 
 
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
+def _road_at(road, t, ts, flat, x0):
+    """The road as the right-hand side takes it: ``(x0, 0)`` on a flat interval (see
+    :func:`.roads.road_const`), else :func:`.roads.road_eval`."""
+    if flat:
+        return x0, 0.0
+    return road_eval(road, t, ts)
+
+
+@intrinsic
+def road_at(typingctx, road, t, ts, flat, x0):
+    """``(x_r, x_r')`` at ``t`` as :func:`rhs` takes them (``x0`` on a flat interval)."""
+    return inline_call(_road_at, (road, t, ts, flat, x0))
+
+
 @intrinsic
 def rhs(typingctx, t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     """:func:`_rhs`, inlined by LLVM at each site (see :func:`.arith.inline_call`)."""
@@ -47,10 +62,7 @@ def _rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     ms = car[0]
     mu = car[1]
     ks = car[2]
-    if flat:
-        xr, xrd = x0, 0.0
-    else:
-        xr, xrd = road_eval(road, t, ts)
+    xr, xrd = road_at(road, t, ts, flat, x0)
     d = y[0] - y[2]
     tyre = tyre_force(car, xr, xrd, y[2], y[3])
     f, zd = law_eval(kind, law, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
@@ -135,19 +147,6 @@ def initial_segment(t, y, car, grav, kind, law, road, work):
         if law_switch_rate(kind, work) < 0.0:
             seg = _settle_segment(t, t, y, car, grav, kind, law, seg, seg - 1, seg - 1, road, work)
     return seg
-
-
-@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
-def _road_at(road, t, ts, flat, x0):
-    if flat:
-        return x0, 0.0
-    return road_eval(road, t, ts)
-
-
-@intrinsic
-def road_at(typingctx, road, t, ts, flat, x0):
-    """``(x_r, x_r')`` at ``t`` as :func:`rhs` takes them (``x0`` on a flat interval)."""
-    return inline_call(_road_at, (road, t, ts, flat, x0))
 
 
 @njit(cache=True, error_model="numpy")

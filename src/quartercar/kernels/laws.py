@@ -397,7 +397,7 @@ def _table2d(p, d, v):
 # increments. So the function below reads ``y`` before the kind branches and
 # ``p`` once after them (``+ 0.0 * p[0, 0]``), which leaves one take and one release
 # that the pruning removes; the rhs calls law_eval outside any branch for the same reason.
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
 def _other_eval(kind, p, seg, y):
     """Force and derivatives of the internal states ``y[4:7]`` (0 past the law's own) of the
     laws other than kind 0, in one pass (compiled only into the 2-D layout's integrator)."""
@@ -455,19 +455,13 @@ def _stateful_eval(kind, p, seg, y):  # pragma: no cover - replaced by the overl
     return np.nan, (0.0, 0.0, 0.0)
 
 
-@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
-def _other_eval_call(kind, p, seg, y):
-    """:func:`_other_eval` as one compiled function per signature (see _other_eval_inlined)."""
-    return _other_eval(kind, p, seg, y)
-
-
 @intrinsic
 def _other_eval_inlined(typingctx, kind, p, seg, y):
-    """:func:`_other_eval_call`, inlined by LLVM at each site (:func:`.arith.inline_call`).
+    """:func:`_other_eval`, inlined by LLVM at each site (:func:`.arith.inline_call`).
     Inlined by Numba (``inline='always'``) the stateful laws were typed and lowered at every
     site, 40 % of the install's compile time; as a plain call they ran 14-25 % slower (the
     call, and loads of the law's parameters repeated at every evaluation)."""
-    return inline_call(_other_eval_call, (kind, p, seg, y))
+    return inline_call(_other_eval, (kind, p, seg, y))
 
 
 @overload(_stateful_eval, inline=_inline_if_2d)
