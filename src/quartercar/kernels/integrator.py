@@ -44,7 +44,6 @@ from .laws import (
     law_next_segment,
     law_nseg,
     law_params,
-    law_step_may_fail,
     law_step_ok,
 )
 from .lti import accelerations, stays_in_segment, tyre_force, write_row, write_state
@@ -421,8 +420,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_T] = t
             info[INFO_COMPONENT] = bad
             return _finish(defer, out, car, grav, law, k_out, k_store)
-        if law_step_may_fail(kind, has_state(law), seg) and not law_step_ok(kind, law, seg, y, y1):  # e.g. a sliding
-            # mode that cannot last this long: reject
+        if not law_step_ok(kind, law, seg, y, y1):  # e.g. a sliding mode that cannot last this long: reject
             err = max(err, 32.0)
         if adaptive and err > 1.0:  # reject
             info[INFO_REJECTED] += 1

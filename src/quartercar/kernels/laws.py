@@ -247,16 +247,16 @@ def law_slide_step_ok(kind, y0, y1):
     return _ctl.slide_step_ok(kind, y0, y1)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def law_step_may_fail(kind, stateful, seg):
-    """True where :func:`law_step_ok` can refuse a step: a sliding mode, or kind 4 (``stateful``:
-    the 2-D layout). Scalars only: the integrator asks law_step_ok just there, since the
-    references to its inlined array arguments cost atomic operations at every step."""
-    return seg < 0 or (stateful and kind == _ctl.KIND_CLIPPED)
+@intrinsic
+def law_step_ok(typingctx, kind, p, seg, y0, y1):
+    """:func:`_law_step_ok`, inlined by LLVM (:func:`.arith.inline_call`). Inlined by Numba, its
+    array arguments' references were taken and released at every step (six atomic operations,
+    9 % of a polynomial run); the views inline_call passes have none."""
+    return inline_call(_law_step_ok, (kind, p, seg, y0, y1))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def law_step_ok(kind, p, seg, y0, y1):
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
+def _law_step_ok(kind, p, seg, y0, y1):
     """False if a step from ``y0`` to ``y1`` in segment ``seg`` must be shortened: a sliding
     mode (:func:`law_slide_step_ok`), or kind 4 crossing two edges (see
     :func:`.controlled.crosses_one_line`)."""
