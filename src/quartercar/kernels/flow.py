@@ -5,11 +5,12 @@ switching surfaces of the damper law: where a step leaves its segment, and which
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 from numba.extending import intrinsic
 
 from . import modes as _md
-from .arith import inline_call
+from .arith import fma, inline_call
 from .laws import (
     segment_force_rows,
     law_can_slide,
@@ -167,3 +168,60 @@ def finish_rows(out, car, grav, q, n):
         out[7, j] = acc_u
         out[12, j] = 1.0
         out[13, j] = 0.0
+
+
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
+def _emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road, ts, flat,
+                 x0):
+    """A deferring run's grid points in one accepted step ``[t, t1)`` (at the end up to ``t_end``):
+    time, road, the four states from the dense output (the operations of :func:`.arith.dense`:
+    the same bits) and the road velocity in row 11, where :func:`finish_rows` puts the tyre
+    force. Returns the first grid point past the step. The points are counted first, so the
+    loops have no exit test per point and the states' loop vectorises."""
+    lim = t_end + 1e-9 * dt_out
+    k_end = min(n_out, max(k_out, int(t1 / dt_out)))  # a guess, then moved onto the exact test
+    while k_end > k_out and _past(k_end - 1, dt_out, t1, last, lim):
+        k_end -= 1
+    while k_end < n_out and not _past(k_end, dt_out, t1, last, lim):
+        k_end += 1
+    y0, y1, y2, y3 = y[0], y[1], y[2], y[3]
+    a0, a1, a2, a3 = r2[0], r2[1], r2[2], r2[3]
+    b0, b1, b2, b3 = r3[0], r3[1], r3[2], r3[3]
+    c0, c1, c2, c3 = r4[0], r4[1], r4[2], r4[3]
+    d0, d1, d2, d3 = r5[0], r5[1], r5[2], r5[3]
+    first = max(k_out, k_store)
+    for kk in range(first, k_end):
+        tg = kk * dt_out
+        th = min((tg - t) * inv_hs, 1.0)
+        th1 = 1.0 - th
+        c = np.uint64(kk - k_store)
+        out[0, c] = tg
+        out[2, c] = fma(th, fma(th1, fma(th, fma(th1, d0, c0), b0), a0), y0)
+        out[3, c] = fma(th, fma(th1, fma(th, fma(th1, d1, c1), b1), a1), y1)
+        out[5, c] = fma(th, fma(th1, fma(th, fma(th1, d2, c2), b2), a2), y2)
+        out[6, c] = fma(th, fma(th1, fma(th, fma(th1, d3, c3), b3), a3), y3)
+    if flat:
+        for kk in range(first, k_end):
+            c = np.uint64(kk - k_store)
+            out[1, c] = x0
+            out[11, c] = 0.0
+    else:
+        for kk in range(first, k_end):
+            c = np.uint64(kk - k_store)
+            out[1, c], out[11, c] = road_eval(road, kk * dt_out, ts)
+    return k_end
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _past(kk, dt_out, t1, last, lim):
+    """Grid point ``kk`` lies past the step (the integrator's emission test)."""
+    tg = kk * dt_out
+    return tg >= t1 and not (last and tg <= lim)
+
+
+@intrinsic
+def emit_states(typingctx, out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road, ts,
+                flat, x0):
+    """:func:`_emit_states`, inlined by LLVM (see :func:`.arith.inline_call`)."""
+    return inline_call(_emit_states, (out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4,
+                                      r5, road, ts, flat, x0))

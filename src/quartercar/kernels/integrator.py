@@ -33,7 +33,7 @@ from numba import njit
 
 from . import modes as _md
 from .arith import dense, exp2_approx, fma, log2_approx
-from .flow import _event_values, _settle_segment, finish_rows, initial_segment, rhs, rhs_call, road_at
+from .flow import _event_values, _settle_segment, emit_states, finish_rows, initial_segment, rhs, rhs_call
 from .folding import METRIC_NAMES as METRIC_NAMES  # the metric rows, read through this module
 from .folding import N_METRIC, emit_affine, fold_quantities, project_affine, write_metrics
 from .laws import (
@@ -46,7 +46,7 @@ from .laws import (
     law_params,
     law_step_ok,
 )
-from .lti import accelerations, stays_in_segment, tyre_force, write_row, write_state
+from .lti import accelerations, stays_in_segment, tyre_force, write_row
 from .lti_bands import N_MATS, W_COLS, W_ROWS, advance_bands, band_matrices
 from .lti_times import advance as lti_advance
 from .roads import road_const, road_phasors
@@ -559,6 +559,9 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 metric_poly[3, q] = -(b4 + 2.0 * b5)
             k_out, n_pts = emit_affine(metric_poly, fold, k_out, n_out, dt_out, t, t1, inv_hs, last, t_end, w0, w1)
             n_folded += n_pts
+        if defer:
+            k_out = emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road,
+                                ts, flat, x0)
         while k_out < n_out:
             # indexed here, not in an inlined helper: a helper's array arguments cost atomic reference counts
             tg = t_eval[k_out] if has_times else k_out * dt_out
@@ -586,15 +589,11 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 if k_out >= k_store:
                     theta = min((tg - t) * inv_hs, 1.0)
                     dense(theta, y, r2, r3, r4, r5, yt)
-                    if defer:
-                        xr, xrd = road_at(road, tg, ts, flat, x0)
-                        write_state(out, k_out - k_store, tg, xr, xrd, yt)
-                    else:
-                        f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work, flat, x0)
-                        write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
-                        if has_modes:
-                            out[12, k_out - k_store] = 0.0 if car[_md.W_SEG] != 0.0 else 1.0
-                            out[13, k_out - k_store] = _md.stop_force(car, yt[0] - yt[2])
+                    f, tyre, xr = rhs(tg, ts, yt, car, grav, kind, law_params(law), seg, road, work, flat, x0)
+                    write_row(out, k_out - k_store, tg, xr, yt, work[1], work[3], f, tyre)
+                    if has_modes:
+                        out[12, k_out - k_store] = 0.0 if car[_md.W_SEG] != 0.0 else 1.0
+                        out[13, k_out - k_store] = _md.stop_force(car, yt[0] - yt[2])
                 k_out += 1
                 continue
             if w0 <= tg <= w1:

@@ -303,20 +303,6 @@ def write_row(out, kk, tg, xr, y, acc_s, acc_u, f, tyre):
     out[13, kk] = 0.0  # stop force
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def write_state(out, kk, tg, xr, xrd, y):
-    """Column ``kk``'s time, road and state, and the road velocity ``xrd`` in row 11 (where
-    :func:`.flow.finish_rows` puts the tyre force); rows 4 and 7-13 follow from these."""
-    kk = np.uint64(kk)
-    out[0, kk] = tg
-    out[1, kk] = xr
-    out[2, kk] = y[0]
-    out[3, kk] = y[1]
-    out[5, kk] = y[2]
-    out[6, kk] = y[3]
-    out[11, kk] = xrd
-
-
 @njit(cache=True, error_model="numpy")
 def _affine_system(car, grav, c0, c1, x0):
     """``(A, y_eq)``: the system matrix and the static equilibrium of the affine
