@@ -65,14 +65,46 @@ def test_exp2_approx_is_within_its_stated_error_of_exp2():
 
 
 def test_the_step_size_factor_is_within_1e_6_of_the_exact_pi_controller():
-    # the integrator's factor 0.9 * err^-0.17 * err_old^0.04 (clipped to [0.2, 5]) from the approximations
+    # the integrator's factor 0.9 * err^-0.17 * err_old^0.04 (clipped to [0.2, 5]) from the approximations,
+    # log2(err) taken as the integrator takes it, half the logarithm of the mean square
     err = np.geomspace(1e-12, 1.0, 2001)
     old = np.geomspace(1e-4, 1.0, 2001)[::-1]
-    lg, lo = _each(arith.log2_approx, err), _each(arith.log2_approx, old)
+    lg, lo = 0.5 * _each(arith.log2_approx, err * err), _each(arith.log2_approx, old)
     z = np.clip(0.04 * lo - 0.17 * lg, -8.0, 8.0)
     fac = np.clip(0.9 * _each(arith.exp2_approx, z), 0.2, 5.0)
     exact = np.clip(0.9 * err ** -0.17 * old ** 0.04, 0.2, 5.0)
     assert np.max(np.abs(fac / exact - 1.0)) < 1e-6
+
+
+@pytest.mark.parametrize("rtol", [1e-6, 1e-7, 1e-9])
+def test_the_step_sequence_is_that_of_hairers_dopri5(rtol):
+    # the integrator's error norm and PI control against Hairer's own DOPRI5 code (scipy's "dopri5",
+    # with the kernel's first step and factor bounds) on a smooth free decay of the polynomial law:
+    # as many accepted steps, but for the last one (the codes clip the step onto the end differently)
+    from scipy.integrate import ode
+
+    co = [0.0, 956.7, 342.7, 23.14, -77.14]
+    car = qc.QuarterCar.paper()
+    ms, mu, ks, kt = car.m_s, car.m_u, car.k_s, car.k_t
+
+    def f(t, y):
+        v = y[1] - y[3]
+        fd = co[0] + v * (co[1] + v * (co[2] + v * (co[3] + v * co[4])))
+        fs = ks * (y[0] - y[2])
+        return [y[1], (-fs - fd) / ms, y[3], (fs - kt * y[2] + fd) / mu]
+
+    y0 = [0.05, 0.0, 0.0, 0.0]
+    res = qc.simulate(car, qc.dampers.Polynomial(co), qc.roads.step(100.0, 0.0), 3.0, y0=y0,
+                      solver=qc.SolverOptions(rtol=rtol, atol=1e-3 * rtol))
+    times = []
+    ref = ode(f).set_integrator("dopri5", rtol=rtol, atol=1e-3 * rtol, first_step=1e-3, ifactor=5.0, dfactor=0.2,
+                                beta=0.04, safety=0.9, nsteps=10**6)
+    ref.set_solout(lambda t, y: times.append(t))
+    ref.set_initial_value(y0, 0.0).integrate(3.0)
+    assert ref.successful()
+    n_ref = len(times) - 1  # solout is called at the start too
+    assert n_ref > 300
+    assert 0 <= res.stats["accepted_steps"] - n_ref <= 1
 
 
 @pytest.mark.parametrize("degree", range(0, 9))

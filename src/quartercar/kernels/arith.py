@@ -116,22 +116,25 @@ _ONE = 1023 << 52  # the bits of 1.0
 @njit(cache=True, error_model="numpy", inline="always")
 def log2_approx(x):
     """``log2(x)`` to 5.1e-6 for a positive normal ``x``: the exponent from the bits, the
-    mantissa's logarithm by a polynomial (0 and subnormals give about -1023)."""
+    mantissa's logarithm by a polynomial, by Estrin's scheme (the step-size factor's chain is
+    half of Horner's; 0 and subnormals give about -1023)."""
     b = _bits(x)
     u = _from_bits((b & _MANTISSA) | _ONE) - 1.0
     c = LOG2_1P
-    p = fma(fma(fma(fma(fma(fma(c[6], u, c[5]), u, c[4]), u, c[3]), u, c[2]), u, c[1]), u, c[0])
+    u2 = u * u
+    p = fma(fma(fma(c[6], u2, fma(c[5], u, c[4])), u2, fma(c[3], u, c[2])), u2, fma(c[1], u, c[0]))
     return ((b >> 52) - 1023) + p
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def exp2_approx(z):
     """``2^z`` to 2.3e-7 relative for ``-1000 < z < 1000``: the integer part into the exponent
-    bits, the fraction's power by a polynomial."""
+    bits, the fraction's power by a polynomial (Estrin's scheme, as :func:`log2_approx`)."""
     n = math.floor(z)
     u = z - n
     c = EXP2
-    p = fma(fma(fma(fma(fma(c[5], u, c[4]), u, c[3]), u, c[2]), u, c[1]), u, c[0])
+    u2 = u * u
+    p = fma(fma(fma(c[5], u, c[4]), u2, fma(c[3], u, c[2])), u2, fma(c[1], u, c[0]))
     return _from_bits(_bits(p) + (int(n) << 52))
 
 

@@ -405,16 +405,19 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         for i in range(ny):
             y1[i] = yt[i]
 
-        # error estimate (Hairer's mixed absolute/relative RMS norm)
-        err = 0.0
+        # error estimate (Hairer's mixed absolute/relative RMS norm); the next step waits on the factor
+        # taken from it, so the scale's reciprocal is formed before the error is known and the
+        # factor's logarithm comes from the mean square (no square root or division on that chain)
+        err2 = 0.0
         bad = -1
         for i in range(ny):
             e = h_step * (E1 * k[0, i] + E3 * k[2, i] + E4 * k[3, i] + E5 * k[4, i] + E6 * k[5, i] + E7 * k[6, i])
-            r = e / (atol + rtol * max(abs(y[i]), abs(y1[i])))
+            r = e * (1.0 / (atol + rtol * max(abs(y[i]), abs(y1[i]))))
             if bad < 0 and not (math.isfinite(r) and math.isfinite(y1[i])):
                 bad = i
-            err += r * r
-        err = math.sqrt(err / ny) if bad < 0 else np.inf
+            err2 += r * r
+        err2 = err2 / ny if bad < 0 else np.inf
+        err = math.sqrt(err2)
         if bad >= 0 and (not adaptive or h_step < MIN_STEP_REL * max(1.0, t)):
             info[INFO_STATUS] = STATUS_NONFINITE
             info[INFO_T] = t
@@ -435,7 +438,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation;
         # in base 2 with the approximations of .arith (the factor to 1e-6), its exponent clamped
         # where the bounds 0.2 and 5 apply anyway
-        lg = log2_approx(err)
+        lg = 0.5 * log2_approx(err2)
         log_err = max(lg, _LOG_ERR_MIN)
         z = max(-8.0, min(8.0, 0.04 * log_err_old - 0.17 * lg))
         fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * exp2_approx(z)))
