@@ -374,24 +374,31 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
         for st in range(0 if need_k1 else 1, 7):
-            if not has_state(law):  # the four states' sums side by side, in registers (same order: same bits)
+            # y + h (sum of a_j k_j), the newest stage's term added last and in one fused operation
+            # (each stage waits on the one before)
+            last_j = st - 1
+            ha = h_step * _A[st, max(last_j, 0)]
+            if st == 0:
+                for i in range(ny):
+                    yt[i] = y[i]
+            elif not has_state(law):  # the four states' sums side by side, in registers
                 s0 = s1 = s2 = s3 = 0.0
-                for j in range(st):
+                for j in range(last_j):
                     a = _A[st, j]
                     s0 = fma(a, k[j, 0], s0)
                     s1 = fma(a, k[j, 1], s1)
                     s2 = fma(a, k[j, 2], s2)
                     s3 = fma(a, k[j, 3], s3)
-                yt[0] = fma(h_step, s0, y[0])
-                yt[1] = fma(h_step, s1, y[1])
-                yt[2] = fma(h_step, s2, y[2])
-                yt[3] = fma(h_step, s3, y[3])
+                yt[0] = fma(ha, k[last_j, 0], fma(h_step, s0, y[0]))
+                yt[1] = fma(ha, k[last_j, 1], fma(h_step, s1, y[1]))
+                yt[2] = fma(ha, k[last_j, 2], fma(h_step, s2, y[2]))
+                yt[3] = fma(ha, k[last_j, 3], fma(h_step, s3, y[3]))
             else:
                 for i in range(ny):
                     stage_sum = 0.0
-                    for j in range(st):
-                        stage_sum += _A[st, j] * k[j, i]
-                    yt[i] = y[i] + h_step * stage_sum
+                    for j in range(last_j):
+                        stage_sum = fma(_A[st, j], k[j, i], stage_sum)
+                    yt[i] = fma(ha, k[last_j, i], fma(h_step, stage_sum, y[i]))
             if affine:
                 fa = c0 + c1 * (yt[1] - yt[3])
                 k[st, 0] = yt[1]
