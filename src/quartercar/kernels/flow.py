@@ -21,6 +21,7 @@ from .laws import (
     law_slide_force,
     law_switch_rate,
     law_switch_var,
+    segment_force_v,
 )
 from .lti import accelerations, tyre_force
 from .roads import road_eval
@@ -60,20 +61,9 @@ def _rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     the law in that segment; ``seg = -(j+1)`` is a sliding mode on edge
     ``j``: the force that keeps ``v' = 0``.
     """
-    ms = car[0]
-    mu = car[1]
-    ks = car[2]
     xr, xrd = road_at(road, t, ts, flat, x0)
-    d = y[0] - y[2]
-    tyre = tyre_force(car, xr, xrd, y[2], y[3])
     f, zd = law_eval(kind, law, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
-    fs = 0.0
-    if car[_md.W_ACTIVE] != 0.0:  # airborne or a stop engaged: scalars cached in car, no array use (.modes)
-        tyre *= car[_md.W_TYRE_ON]  # car[8] is W_DREF, car[17:25] the stops' formulas (W_FORM)
-        fs = _md.stops(d - car[8], car[17], car[18], car[19], car[20], car[21], car[22], car[23], car[24])
-    if seg < 0:  # Filippov: the force that keeps the switching variable on the edge (kind 0: v' = 0)
-        f = law_slide_force(kind, ks * d + fs, tyre, ms, mu, grav)
-    acc_s, acc_u = accelerations(car, grav, d, tyre, f + fs)
+    acc_s, acc_u, f, tyre = _forces(xr, xrd, y[0], y[1], y[2], y[3], f, car, grav, kind, seg)
     dy[0] = y[1]
     dy[1] = acc_s
     dy[2] = y[3]
@@ -88,6 +78,43 @@ def _rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     # last use of dy outside any branch, so the reference the inlined call takes is pruned
     dy[3] = acc_u
     return f, tyre, xr
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _forces(xr, xrd, xs, vs, xu, vu, f, car, grav, kind, seg):
+    """``(x_s'', x_u'', damper force, tyre force)`` at the road ``(xr, xrd)`` and the state
+    ``(xs, vs, xu, vu)``, with the law's force ``f`` (N), as :func:`_rhs` and :func:`_rhs4` take them."""
+    ms = car[0]
+    mu = car[1]
+    ks = car[2]
+    d = xs - xu
+    tyre = tyre_force(car, xr, xrd, xu, vu)
+    fs = 0.0
+    if car[_md.W_ACTIVE] != 0.0:  # airborne or a stop engaged: scalars cached in car, no array use (.modes)
+        tyre *= car[_md.W_TYRE_ON]  # car[8] is W_DREF, car[17:25] the stops' formulas (W_FORM)
+        fs = _md.stops(d - car[8], car[17], car[18], car[19], car[20], car[21], car[22], car[23], car[24])
+    if seg < 0:  # Filippov: the force that keeps the switching variable on the edge (kind 0: v' = 0)
+        f = law_slide_force(kind, ks * d + fs, tyre, ms, mu, grav)
+    acc_s, acc_u = accelerations(car, grav, d, tyre, f + fs)
+    return acc_s, acc_u, f, tyre
+
+
+@njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
+def _rhs4(t, ts, xs, vs, xu, vu, car, grav, kind, q, seg, road, flat, x0):
+    """:func:`_rhs` of a memoryless law (``q`` its parameter row) at a state of four scalars:
+    ``(x_s'', x_u'', damper force, tyre force, x_r)``. The integrator's stages keep the state
+    and the newest stage in registers through it (an array costs a store and a load on the
+    chain each stage waits on)."""
+    xr, xrd = road_at(road, t, ts, flat, x0)
+    f = segment_force_v(q, max(seg, 0), vs - vu)
+    acc_s, acc_u, f, tyre = _forces(xr, xrd, xs, vs, xu, vu, f, car, grav, kind, seg)
+    return acc_s, acc_u, f, tyre, xr
+
+
+@intrinsic
+def rhs4(typingctx, t, ts, xs, vs, xu, vu, car, grav, kind, q, seg, road, flat, x0):
+    """:func:`_rhs4`, inlined by LLVM at each site (see :func:`.arith.inline_call`)."""
+    return inline_call(_rhs4, (t, ts, xs, vs, xu, vu, car, grav, kind, q, seg, road, flat, x0))
 
 
 @njit(cache=True, error_model="numpy")

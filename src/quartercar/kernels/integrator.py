@@ -33,7 +33,7 @@ from numba import njit
 
 from . import modes as _md
 from .arith import dense, exp2_approx, fma, log2_approx
-from .flow import _event_values, _settle_segment, emit_states, finish_rows, initial_segment, rhs, rhs_call
+from .flow import _event_values, _settle_segment, emit_states, finish_rows, initial_segment, rhs, rhs4, rhs_call
 from .folding import METRIC_NAMES as METRIC_NAMES  # the metric rows, read through this module
 from .folding import N_METRIC, emit_affine, fold_quantities, project_affine, write_metrics
 from .laws import (
@@ -373,26 +373,53 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 continue
         # stages (k[0] = f(t, y) is reused from the previous step unless the
         # segment or road interval changed; the 7th stage is f(t1, y1))
+        # the newest stage's derivatives as scalars (memoryless laws): the next stage takes them from
+        # registers, not through an array's store and load
+        n0, n1, n2, n3 = k[0, 0], k[0, 1], k[0, 2], k[0, 3]
+        lp = law_params(law)
         for st in range(0 if need_k1 else 1, 7):
             # y + h (sum of a_j k_j), the newest stage's term added last and in one fused operation
             # (each stage waits on the one before)
             last_j = st - 1
             ha = h_step * _A[st, max(last_j, 0)]
+            if not has_state(law):  # the four states' sums side by side, in registers
+                if st == 0:
+                    z0, z1, z2, z3 = y[0], y[1], y[2], y[3]
+                elif last_j == 0:  # y + h a_10 k_0 (an empty sum would put h on the chain)
+                    z0 = fma(ha, n0, y[0])
+                    z1 = fma(ha, n1, y[1])
+                    z2 = fma(ha, n2, y[2])
+                    z3 = fma(ha, n3, y[3])
+                else:
+                    s0 = s1 = s2 = s3 = 0.0
+                    for j in range(last_j):
+                        a = _A[st, j]
+                        s0 = fma(a, k[j, 0], s0)
+                        s1 = fma(a, k[j, 1], s1)
+                        s2 = fma(a, k[j, 2], s2)
+                        s3 = fma(a, k[j, 3], s3)
+                    z0 = fma(ha, n0, fma(h_step, s0, y[0]))
+                    z1 = fma(ha, n1, fma(h_step, s1, y[1]))
+                    z2 = fma(ha, n2, fma(h_step, s2, y[2]))
+                    z3 = fma(ha, n3, fma(h_step, s3, y[3]))
+                if affine:
+                    n1, n3 = accelerations(car, grav, z0 - z2, tyre_force(car, x0, 0.0, z2, z3), c0 + c1 * (z1 - z3))
+                else:
+                    n1, n3, _, _, _ = rhs4(t1 if st >= 5 else t + _C[st] * h_step, ts, z0, z1, z2, z3, car, grav,
+                                           kind, lp, seg, road, flat, x0)
+                n0, n2 = z1, z3
+                k[st, 0] = n0
+                k[st, 1] = n1
+                k[st, 2] = n2
+                k[st, 3] = n3
+                yt[0] = z0
+                yt[1] = z1
+                yt[2] = z2
+                yt[3] = z3
+                continue
             if st == 0:
                 for i in range(ny):
                     yt[i] = y[i]
-            elif not has_state(law):  # the four states' sums side by side, in registers
-                s0 = s1 = s2 = s3 = 0.0
-                for j in range(last_j):
-                    a = _A[st, j]
-                    s0 = fma(a, k[j, 0], s0)
-                    s1 = fma(a, k[j, 1], s1)
-                    s2 = fma(a, k[j, 2], s2)
-                    s3 = fma(a, k[j, 3], s3)
-                yt[0] = fma(ha, k[last_j, 0], fma(h_step, s0, y[0]))
-                yt[1] = fma(ha, k[last_j, 1], fma(h_step, s1, y[1]))
-                yt[2] = fma(ha, k[last_j, 2], fma(h_step, s2, y[2]))
-                yt[3] = fma(ha, k[last_j, 3], fma(h_step, s3, y[3]))
             else:
                 for i in range(ny):
                     stage_sum = 0.0

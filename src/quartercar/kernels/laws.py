@@ -474,10 +474,16 @@ def _stateful_eval_ov(kind, p, seg, y):
 @njit(cache=True, error_model="numpy", inline="always")
 def _segment_force(q, seg, y):
     """Kind 0: the band polynomial ``sum_k C_k (v - v0)^k`` of segment ``seg``."""
+    return segment_force_v(q, seg, y[1] - y[3])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def segment_force_v(q, seg, v):
+    """:func:`_segment_force` at the damper velocity ``v`` (m/s)."""
     n = int(q[0])
     d = int(q[1])
     base = 2 + (n - 1) + seg * (d + 2)
-    return _poly(q, base + 1, d, (y[1] - y[3]) - q[np.uint64(base)])
+    return _poly(q, base + 1, d, v - q[np.uint64(base)])
 
 
 @njit(cache=True, error_model="numpy", inline="always")
