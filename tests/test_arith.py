@@ -66,14 +66,16 @@ def test_exp2_approx_is_within_its_stated_error_of_exp2():
 
 def test_the_step_size_factor_is_within_1e_6_of_the_exact_pi_controller():
     # the integrator's factor 0.9 * err^-0.17 * err_old^0.04 (clipped to [0.2, 5]) from the approximations,
-    # log2(err) taken as the integrator takes it, half the logarithm of the mean square
+    # as the integrator forms it: from the sum of squares of ny = 4 or 5 scaled errors, the safety
+    # factor 0.9 in the exponent
     err = np.geomspace(1e-12, 1.0, 2001)
     old = np.geomspace(1e-4, 1.0, 2001)[::-1]
-    lg, lo = 0.5 * _each(arith.log2_approx, err * err), _each(arith.log2_approx, old)
-    z = np.clip(0.04 * lo - 0.17 * lg, -8.0, 8.0)
-    fac = np.clip(0.9 * _each(arith.exp2_approx, z), 0.2, 5.0)
     exact = np.clip(0.9 * err ** -0.17 * old ** 0.04, 0.2, 5.0)
-    assert np.max(np.abs(fac / exact - 1.0)) < 1e-6
+    for ny in (4, 5):
+        l2, lo = _each(arith.log2_approx, ny * err * err), _each(arith.log2_approx, old)
+        z = np.clip(-0.085 * l2 + (0.04 * lo + (np.log2(0.9) + 0.085 * np.log2(ny))), -8.0, 8.0)
+        fac = np.clip(_each(arith.exp2_approx, z), 0.2, 5.0)
+        assert np.max(np.abs(fac / exact - 1.0)) < 1e-6
 
 
 @pytest.mark.parametrize("rtol", [1e-6, 1e-7, 1e-9])

@@ -118,6 +118,7 @@ SWITCH_RATE = 100_000.0  # 1/s
 # Grid points per exact stretch: a longer stretch is crossed in parts, so the abort
 # flag is seen within a fraction of a second
 EXACT_CHUNK = 1 << 20
+_LOG2_SAFETY = math.log2(0.9)  # the step-size factor's safety factor, in base 2
 _LOG_ERR_MIN = math.log2(1e-4)  # floor of the remembered error norm's log2 (Hairer's DOPRI5)
 
 
@@ -276,6 +277,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     h_after = h  # proposal to resume with after a located step
     facmax = 5.0
     log_err_old = _LOG_ERR_MIN  # log2 of the previous accepted step's error norm (floored)
+    log2_ny = math.log2(ny)
+    z_base = _LOG2_SAFETY + 0.085 * log2_ny
     need_k1 = True
     seg_next = seg
     edge_next = 0
@@ -440,17 +443,20 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             y1[i] = yt[i]
 
         # error estimate (Hairer's mixed absolute/relative RMS norm); the next step waits on the factor
-        # taken from it, so the scale's reciprocal is formed before the error is known and the
-        # factor's logarithm comes from the mean square (no square root or division on that chain)
-        err2 = 0.0
+        # taken from it, so h / scale is formed before the error is known, the newest stage enters last
+        # and the factor comes from the sum of squares (no square root or division on that chain)
+        sum2 = 0.0
         bad = -1
         for i in range(ny):
-            e = h_step * (E1 * k[0, i] + E3 * k[2, i] + E4 * k[3, i] + E5 * k[4, i] + E6 * k[5, i] + E7 * k[6, i])
-            r = e * (1.0 / (atol + rtol * max(abs(y[i]), abs(y1[i]))))
+            k6 = k[6, i]
+            if not has_state(law):  # the last stage from registers (see the stages)
+                k6 = n0 if i == 0 else n1 if i == 1 else n2 if i == 2 else n3
+            e = fma(E7, k6, E1 * k[0, i] + E3 * k[2, i] + E4 * k[3, i] + E5 * k[4, i] + E6 * k[5, i])
+            r = e * (h_step / (atol + rtol * max(abs(y[i]), abs(y1[i]))))
             if bad < 0 and not (math.isfinite(r) and math.isfinite(y1[i])):
                 bad = i
-            err2 += r * r
-        err2 = err2 / ny if bad < 0 else np.inf
+            sum2 += r * r
+        err2 = sum2 / ny if bad < 0 else np.inf
         err = math.sqrt(err2)
         if bad >= 0 and (not adaptive or h_step < MIN_STEP_REL * max(1.0, t)):
             info[INFO_STATUS] = STATUS_NONFINITE
@@ -471,11 +477,13 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             continue
         # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation;
         # in base 2 with the approximations of .arith (the factor to 1e-6), its exponent clamped
-        # where the bounds 0.2 and 5 apply anyway
-        lg = 0.5 * log2_approx(err2)
-        log_err = max(lg, _LOG_ERR_MIN)
-        z = max(-8.0, min(8.0, 0.04 * log_err_old - 0.17 * lg))
-        fac = facmax if err == 0.0 else min(facmax, max(0.2, 0.9 * exp2_approx(z)))
+        # where the bounds 0.2 and 5 apply anyway: 0.9 err^-0.17 err_old^0.04 = 2^z with
+        # z = log2(0.9) + 0.04 log2(err_old) + 0.085 log2(ny) - 0.085 log2(sum2), all but the last
+        # term formed before the error is known
+        l2 = log2_approx(sum2)
+        log_err = max(0.5 * (l2 - log2_ny), _LOG_ERR_MIN)
+        z = max(-8.0, min(8.0, fma(-0.085, l2, fma(0.04, log_err_old, z_base))))
+        fac = facmax if err == 0.0 else min(facmax, max(0.2, exp2_approx(z)))
         facmax = 5.0
 
         # dense output coefficients
