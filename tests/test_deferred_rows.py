@@ -53,3 +53,26 @@ def test_a_failed_runs_stored_columns_are_complete():
     part = out[0, :, :n]
     assert np.isfinite(part).all()
     _check(part, _eq67(car, law.coefficients, road, part))
+
+
+def test_the_grid_range_search_equals_a_scan_of_every_point():
+    # kernels.lti._first_k (a step's grid points in the integrator and on exact stretches): from an
+    # estimate onto the exact test; here against testing every k, at times on and next to grid points
+    from numba import njit
+
+    from quartercar.kernels import lti
+
+    @njit(cache=False)
+    def first(k_lo, k_hi, dt, t, after):
+        return lti._first_k(k_lo, k_hi, dt, t, after)
+
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        dt = float(rng.choice([1e-3, 0.1, 1 / 3, 7e-4])) * (1.0 + rng.integers(0, 2) * rng.random())
+        k_lo = int(rng.integers(0, 50))
+        k_hi = k_lo + int(rng.integers(0, 80))
+        k_t = int(rng.integers(0, k_hi + 5))
+        t = k_t * dt + float(rng.choice([0.0, 0.0, 1e-15, -1e-15, 0.5 * dt, -0.5 * dt, -3 * dt]))
+        for after in (False, True):
+            ks = [k for k in range(k_lo, k_hi) if (k * dt > t if after else k * dt >= t)]
+            assert first(k_lo, k_hi, dt, t, after) == (ks[0] if ks else k_hi)

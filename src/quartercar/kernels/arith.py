@@ -116,8 +116,9 @@ _ONE = 1023 << 52  # the bits of 1.0
 @njit(cache=True, error_model="numpy", inline="always")
 def log2_approx(x):
     """``log2(x)`` to 5.1e-6 for a positive normal ``x``: the exponent from the bits, the
-    mantissa's logarithm by a polynomial, by Estrin's scheme (the step-size factor's chain is
-    half of Horner's; 0 and subnormals give about -1023)."""
+    mantissa's logarithm by a polynomial in Estrin's scheme (half of Horner's chain of
+    dependent operations, which the step-size factor waits on). 0 and subnormals give about
+    -1023."""
     b = _bits(x)
     u = _from_bits((b & _MANTISSA) | _ONE) - 1.0
     c = LOG2_1P
@@ -145,4 +146,10 @@ def dense(theta, y0, r2, r3, r4, r5, out):
     grid points and of its switch locations (:mod:`.integrator`, :mod:`.modes`)."""
     th1 = 1.0 - theta
     for i in range(y0.size):
-        out[i] = fma(theta, fma(th1, fma(theta, fma(th1, r5[i], r4[i]), r3[i]), r2[i]), y0[i])
+        out[i] = dense_one(theta, th1, y0[i], r2[i], r3[i], r4[i], r5[i])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def dense_one(theta, th1, y0, r2, r3, r4, r5):
+    """One component of :func:`dense` (``th1 = 1 - theta``), from scalars."""
+    return fma(theta, fma(th1, fma(theta, fma(th1, r5, r4), r3), r2), y0)

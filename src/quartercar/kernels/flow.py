@@ -10,9 +10,8 @@ from numba import njit
 from numba.extending import intrinsic
 
 from . import modes as _md
-from .arith import fma, inline_call
+from .arith import dense_one, inline_call
 from .laws import (
-    segment_force_rows,
     law_can_slide,
     law_edge_values,
     law_edges,
@@ -21,9 +20,10 @@ from .laws import (
     law_slide_force,
     law_switch_rate,
     law_switch_var,
+    segment_force_rows,
     segment_force_v,
 )
-from .lti import accelerations, tyre_force
+from .lti import _grid_range, accelerations, tyre_force
 from .roads import road_eval
 
 # Half-width, relative to the forces acting, of the band a sliding mode's force may
@@ -63,7 +63,7 @@ def _rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
     """
     xr, xrd = road_at(road, t, ts, flat, x0)
     f, zd = law_eval(kind, law, max(seg, 0), y)  # outside any branch: see laws.py on reference counts
-    acc_s, acc_u, f, tyre = _forces(xr, xrd, y[0], y[1], y[2], y[3], f, car, grav, kind, seg)
+    acc_s, acc_u, f, tyre = _forces(xr, xrd, y[0], y[2], y[3], f, car, grav, kind, seg)
     dy[0] = y[1]
     dy[1] = acc_s
     dy[2] = y[3]
@@ -81,9 +81,9 @@ def _rhs(t, ts, y, car, grav, kind, law, seg, road, dy, flat, x0):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _forces(xr, xrd, xs, vs, xu, vu, f, car, grav, kind, seg):
+def _forces(xr, xrd, xs, xu, vu, f, car, grav, kind, seg):
     """``(x_s'', x_u'', damper force, tyre force)`` at the road ``(xr, xrd)`` and the state
-    ``(xs, vs, xu, vu)``, with the law's force ``f`` (N), as :func:`_rhs` and :func:`_rhs4` take them."""
+    ``(xs, ., xu, vu)``, with the law's force ``f`` (N), as :func:`_rhs` and :func:`_rhs4` take them."""
     ms = car[0]
     mu = car[1]
     ks = car[2]
@@ -107,7 +107,7 @@ def _rhs4(t, ts, xs, vs, xu, vu, car, grav, kind, q, seg, road, flat, x0):
     chain each stage waits on)."""
     xr, xrd = road_at(road, t, ts, flat, x0)
     f = segment_force_v(q, max(seg, 0), vs - vu)
-    acc_s, acc_u, f, tyre = _forces(xr, xrd, xs, vs, xu, vu, f, car, grav, kind, seg)
+    acc_s, acc_u, f, tyre = _forces(xr, xrd, xs, xu, vu, f, car, grav, kind, seg)
     return acc_s, acc_u, f, tyre, xr
 
 
@@ -182,8 +182,7 @@ def finish_rows(out, car, grav, q, n):
     """Rows 4 and 7-13 of the first ``n`` output columns from rows 1-3, 5 and 6 (road,
     states) and the road velocity left in row 11, for a memoryless one-segment law without
     lift-off and stops: per element the operations of :func:`rhs` and
-    :func:`.lti.write_row` (the same bits), as loops over the columns that vectorise
-    (computed per grid point inside the step loop, they were a fifth of a polynomial run)."""
+    :func:`.lti.write_row` (the same bits), as loops over the columns that vectorise."""
     for j in range(n):
         out[8, j] = out[2, j] - out[5, j]
         out[9, j] = out[3, j] - out[6, j]
@@ -201,17 +200,12 @@ def finish_rows(out, car, grav, q, n):
 def _emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road, ts, flat,
                  x0):
     """A deferring run's grid points in one accepted step ``[t, t1)`` (at the end up to ``t_end``):
-    time, road, the four states from the dense output (the operations of :func:`.arith.dense`:
-    the same bits) and the road velocity in row 11, where :func:`finish_rows` puts the tyre
-    force. Returns the first grid point past the step. The points are counted first, so the
-    loops have no exit test per point and the states' loop vectorises."""
-    lim = t_end + 1e-9 * dt_out
-    k_end = min(n_out, max(k_out, int(t1 / dt_out)))  # a guess, then moved onto the exact test
-    while k_end > k_out and _past(k_end - 1, dt_out, t1, last, lim):
-        k_end -= 1
-    while k_end < n_out and not _past(k_end, dt_out, t1, last, lim):
-        k_end += 1
-    y0, y1, y2, y3 = y[0], y[1], y[2], y[3]
+    time, road, the four states from the dense output (:func:`.arith.dense_one`) and the road
+    velocity in row 11, where :func:`finish_rows` puts the tyre force. Returns the first grid
+    point past the step. The points are counted first, so the loops have no exit test per
+    point and the states' loop vectorises."""
+    k_end = _grid_range(k_out, n_out, dt_out, t, t1, last, t_end)
+    y0, y1, y2, y3 = y[0], y[1], y[2], y[3]  # scalars: the stores into out cannot alias them
     a0, a1, a2, a3 = r2[0], r2[1], r2[2], r2[3]
     b0, b1, b2, b3 = r3[0], r3[1], r3[2], r3[3]
     c0, c1, c2, c3 = r4[0], r4[1], r4[2], r4[3]
@@ -223,10 +217,10 @@ def _emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end,
         th1 = 1.0 - th
         c = np.uint64(kk - k_store)
         out[0, c] = tg
-        out[2, c] = fma(th, fma(th1, fma(th, fma(th1, d0, c0), b0), a0), y0)
-        out[3, c] = fma(th, fma(th1, fma(th, fma(th1, d1, c1), b1), a1), y1)
-        out[5, c] = fma(th, fma(th1, fma(th, fma(th1, d2, c2), b2), a2), y2)
-        out[6, c] = fma(th, fma(th1, fma(th, fma(th1, d3, c3), b3), a3), y3)
+        out[2, c] = dense_one(th, th1, y0, a0, b0, c0, d0)
+        out[3, c] = dense_one(th, th1, y1, a1, b1, c1, d1)
+        out[5, c] = dense_one(th, th1, y2, a2, b2, c2, d2)
+        out[6, c] = dense_one(th, th1, y3, a3, b3, c3, d3)
     if flat:
         for kk in range(first, k_end):
             c = np.uint64(kk - k_store)
@@ -237,13 +231,6 @@ def _emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end,
             c = np.uint64(kk - k_store)
             out[1, c], out[11, c] = road_eval(road, kk * dt_out, ts)
     return k_end
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _past(kk, dt_out, t1, last, lim):
-    """Grid point ``kk`` lies past the step (the integrator's emission test)."""
-    tg = kk * dt_out
-    return tg >= t1 and not (last and tg <= lim)
 
 
 @intrinsic

@@ -456,8 +456,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             if bad < 0 and not (math.isfinite(r) and math.isfinite(y1[i])):
                 bad = i
             sum2 += r * r
-        err2 = sum2 / ny if bad < 0 else np.inf
-        err = math.sqrt(err2)
+        err = math.sqrt(sum2 / ny) if bad < 0 else np.inf
         if bad >= 0 and (not adaptive or h_step < MIN_STEP_REL * max(1.0, t)):
             info[INFO_STATUS] = STATUS_NONFINITE
             info[INFO_T] = t

@@ -249,9 +249,9 @@ def law_slide_step_ok(kind, y0, y1):
 
 @intrinsic
 def law_step_ok(typingctx, kind, p, seg, y0, y1):
-    """:func:`_law_step_ok`, inlined by LLVM (:func:`.arith.inline_call`). Inlined by Numba, its
-    array arguments' references were taken and released at every step (six atomic operations,
-    9 % of a polynomial run); the views inline_call passes have none."""
+    """:func:`_law_step_ok`, inlined by LLVM (:func:`.arith.inline_call`): inlined by Numba, its
+    array arguments' references were taken and released (atomic operations) at every step; the
+    views inline_call passes have none."""
     return inline_call(_law_step_ok, (kind, p, seg, y0, y1))
 
 
@@ -335,9 +335,7 @@ def segment_force_rows(q, seg, v, f, n):
     """``f[:n]``: kind 0's force in segment ``seg`` at the damper velocities ``v[:n]``, each
     element by the operations of :func:`_poly` (the same bits), a coefficient pair at a time
     over all elements (loops that vectorise)."""
-    nb = int(q[0])
-    d = int(q[1])
-    base = 2 + (nb - 1) + seg * (d + 2)
+    base, d = _segment_row(q, seg)
     v0 = q[np.uint64(base)]
     c = base + 1
     top = q[np.uint64(c + d)]
@@ -457,10 +455,10 @@ def _stateful_eval(kind, p, seg, y):  # pragma: no cover - replaced by the overl
 
 @intrinsic
 def _other_eval_inlined(typingctx, kind, p, seg, y):
-    """:func:`_other_eval`, inlined by LLVM at each site (:func:`.arith.inline_call`).
-    Inlined by Numba (``inline='always'``) the stateful laws were typed and lowered at every
-    site, 40 % of the install's compile time; as a plain call they ran 14-25 % slower (the
-    call, and loads of the law's parameters repeated at every evaluation)."""
+    """:func:`_other_eval`, inlined by LLVM at each site (:func:`.arith.inline_call`): inlined by
+    Numba (``inline='always'``) the stateful laws were typed and lowered at every site (the
+    install's compile time); as a plain call they ran slower (the call, and the law's parameters
+    loaded again at every evaluation)."""
     return inline_call(_other_eval, (kind, p, seg, y))
 
 
@@ -480,10 +478,16 @@ def _segment_force(q, seg, y):
 @njit(cache=True, error_model="numpy", inline="always")
 def segment_force_v(q, seg, v):
     """:func:`_segment_force` at the damper velocity ``v`` (m/s)."""
-    n = int(q[0])
-    d = int(q[1])
-    base = 2 + (n - 1) + seg * (d + 2)
+    base, d = _segment_row(q, seg)
     return _poly(q, base + 1, d, v - q[np.uint64(base)])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _segment_row(q, seg):
+    """``(base, d)``: kind 0's segment ``seg`` is ``q[base]`` (its origin ``v0``) and the
+    ``d + 1`` coefficients after it."""
+    d = int(q[1])
+    return 2 + (int(q[0]) - 1) + seg * (d + 2), d
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -493,9 +497,7 @@ def law_affine(kind, p, seg):
     if has_state(p):  # a compile-time constant
         return False, 0.0, 0.0
     q = law_params(p)
-    n = int(q[0])
-    d = int(q[1])
-    base = 2 + (n - 1) + max(seg, 0) * (d + 2)
+    base, d = _segment_row(q, max(seg, 0))
     c1 = q[base + 2] if d >= 1 else 0.0
     return d <= 1 and seg >= 0, q[base + 1] - c1 * q[base], c1
 

@@ -250,30 +250,33 @@ def _quantities_r(y, car, grav, c0, c1, xr, xrd, q):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _first_at_or_after(k_lo, k_hi, dt_out, tmin):
-    """Smallest ``k`` in ``[k_lo, k_hi]`` with ``k dt_out >= tmin`` (``k_hi`` if none)."""
-    est = tmin / dt_out - 2.0  # below the answer; the loop steps up to it
-    if est >= k_hi:
+def _first_k(k_lo, k_hi, dt_out, t, after):
+    """Smallest ``k`` in ``[k_lo, k_hi]`` with ``k dt_out > t`` (``after``) or ``k dt_out >= t``
+    (``k_hi`` if none): from ``floor(t / dt_out)``, which is never past the answer (both roundings
+    together are within 2 ulp of the exact ratio, less than 1 below ``2^51``), up to it, in
+    one step as a rule: this runs once per integrator step."""
+    est = t / dt_out
+    if est - 2.0 >= k_hi:
         return k_hi
-    k = k_lo if est <= k_lo else int(est)
-    while k < k_hi and k * dt_out < tmin:
+    k = k_lo if est <= k_lo else min(int(est), k_hi)
+    while k < k_hi and (k * dt_out <= t if after else k * dt_out < t):
         k += 1
     return k
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _first_at_or_after(k_lo, k_hi, dt_out, tmin):
+    """Smallest ``k`` in ``[k_lo, k_hi]`` with ``k dt_out >= tmin`` (``k_hi`` if none)."""
+    return _first_k(k_lo, k_hi, dt_out, tmin, False)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _first_after(k_lo, k_hi, dt_out, tmax):
     """Smallest ``k`` in ``[k_lo, k_hi]`` with ``k dt_out > tmax`` (``k_hi`` if none)."""
-    est = tmax / dt_out - 2.0
-    if est >= k_hi:
-        return k_hi
-    k = k_lo if est <= k_lo else int(est)
-    while k < k_hi and k * dt_out <= tmax:
-        k += 1
-    return k
+    return _first_k(k_lo, k_hi, dt_out, tmax, True)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _grid_range(k_out, n_out, dt_out, t, t_b, last, t_end):
     """Grid points of the stretch ``[t, t_b)`` (and ``t_end`` if ``last``): ``[k_out, kb)``."""
     if last:
