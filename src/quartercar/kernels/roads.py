@@ -28,8 +28,9 @@ TERM_WIDTH = 6
 COS_BUMP, STEP, HEAVISIDE, SINE, TABLE = 0, 1, 2, 3, 4
 #: column of the kind in a term's row
 KIND = 0
-#: cosine bump a (1 - cos(2 pi (t - t0)/(t1 - t0)))/2 on [t0, t1)
-BUMP_T0, BUMP_T1, BUMP_AMP = 1, 2, 3
+#: cosine bump a (1 - cos(2 pi (t - t0)/(t1 - t0)))/2 on [t0, t1); its angular frequency
+#: 2 pi/(t1 - t0) and a/2 are packed too (no division per evaluation)
+BUMP_T0, BUMP_T1, BUMP_AMP, BUMP_W, BUMP_HALF = 1, 2, 3, 4, 5
 #: Adams STEP from h0 at t0 to h1 at t1
 STEP_T0, STEP_H0, STEP_T1, STEP_H1 = 1, 2, 3, 4
 #: Heaviside step of height h at t0
@@ -131,11 +132,11 @@ def road_eval(rp, t, ts):
     for i in range(int(rp[0])):
         j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0, t1, amp = bump_of(rp, j)
+            t0, t1, _ = bump_of(rp, j)
             if t0 <= ts < t1:
-                w = 2.0 * math.pi / (t1 - t0)
-                x += 0.5 * amp * (1.0 - math.cos(w * (t - t0)))
-                xd += 0.5 * amp * w * math.sin(w * (t - t0))
+                w, half = rp[j + BUMP_W], rp[j + BUMP_HALF]
+                x += half * (1.0 - math.cos(w * (t - t0)))
+                xd += half * w * math.sin(w * (t - t0))
         elif kind == STEP:
             ends, level = step_ends(rp, j, ts)
             if ends:
@@ -214,12 +215,12 @@ def road_phasors(rp, ts, ph):
     for i in range(int(rp[0])):
         j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0, t1, amp = bump_of(rp, j)
+            t0, t1, _ = bump_of(rp, j)
             if t0 <= ts < t1:  # amp/2 (1 - cos(w (t - t0)))
-                xc += 0.5 * amp
-                ph[0, n] = -0.5 * amp
+                xc += rp[j + BUMP_HALF]
+                ph[0, n] = -rp[j + BUMP_HALF]
                 ph[1, n] = 0.0
-                ph[2, n] = 2.0 * math.pi / (t1 - t0)
+                ph[2, n] = rp[j + BUMP_W]
                 ph[3, n] = t0
                 n += 1
         elif kind == SINE:
