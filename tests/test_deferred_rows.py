@@ -1,6 +1,7 @@
 """The grid rows that a stepped memoryless one-segment law (the polynomial law) derives after
 the step loop (kernels.flow.finish_rows) against Eq. 6-7 evaluated here with NumPy from the
-stored states and the road, also for the stored columns of a run that fails."""
+stored states and the road, also for the stored columns of a run that fails; and the road
+such a run takes on the grid at the end (kernels.roads.road_grid)."""
 
 import numpy as np
 
@@ -8,6 +9,7 @@ import quartercar as qc
 from quartercar import dampers
 from quartercar.batch import pack, run_packed
 from quartercar.kernels import integrator as ki
+from quartercar.kernels import roads as kr
 
 ROW = {name: i for i, name in enumerate(ki.OUTPUT_NAMES)}
 
@@ -76,3 +78,35 @@ def test_the_grid_range_search_equals_a_scan_of_every_point():
         for after in (False, True):
             ks = [k for k in range(k_lo, k_hi) if (k * dt > t if after else k * dt >= t)]
             assert first(k_lo, k_hi, dt, t, after) == (ks[0] if ks else k_hi)
+
+
+def test_the_grid_road_is_road_eval_to_rounding():
+    # road_grid rotates a bump's or sine's phase from point to point (re-anchored every ANCHOR points);
+    # road_eval evaluates libm at each rounded time k dt, whose rounding alone moves the phase by up
+    # to w ulp(t): bump edges on grid points (0.5, 0.75, 1.3) and between (1.0005), a long sine window
+    # (over 180 anchors), a step, windows that begin before the first point k0
+    road = (qc.roads.cosine_bumps([(0.5, 0.75, 0.11), (1.0005, 1.3, -0.04)]) + qc.roads.step(0.9, 0.02)
+            + qc.roads.sine(0.01, 7.0, 0.3, 1.2, 4.2))
+    rp = road.kernel_params()
+    for dt, k0, k1 in [(1e-3, 0, 5000), (1e-3, 620, 4500), (7e-4, 11, 7000)]:
+        x, xd = np.empty(k1 - k0), np.empty(k1 - k0)
+        kr.road_grid(rp, dt, k0, k1, x, xd)
+        t = np.arange(k0, k1) * dt
+        x_ref, xd_ref = kr.road_eval_many(rp, t)
+        # measured at most 4.9e-16 m (heights to 0.2 m) and 2.0e-14 m/s (the terms' a w sum to 2.2 m/s)
+        assert np.abs(x - x_ref).max() <= 1e-15
+        assert np.abs(xd - xd_ref).max() <= 4e-14
+        level = ~(((t >= 0.5) & (t < 0.75)) | ((t >= 1.0005) & (t < 1.3)) | ((t >= 1.2) & (t < 4.2)))
+        assert level.sum() > 100
+        np.testing.assert_array_equal(x[level], x_ref[level])  # the step's level alone: to the bit
+        np.testing.assert_array_equal(xd[level], xd_ref[level])
+
+
+def test_the_end_point_takes_the_last_steps_road():
+    # a run's end on a road breakpoint (a jump at t_end): the end point belongs to the last step, and
+    # its road is the one before the jump, as at every other point of a step (and as with t_eval)
+    car, law, road = qc.QuarterCar.paper(), dampers.Polynomial.paper(), qc.roads.step(1.0, 0.01)
+    res = qc.simulate(car, law, road, t_end=1.0)
+    at = qc.simulate(car, law, road, t_end=1.0, t_eval=res.t[-2:])
+    assert res.road[-1] == 0.0 and at.road[-1] == 0.0
+    assert res.tyre_force[-1] == at.tyre_force[-1]

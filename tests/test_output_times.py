@@ -7,6 +7,7 @@ from conftest import exact_linear_bump, reference_solve_ivp
 
 import quartercar as qc
 from quartercar.errors import InputError
+from quartercar.kernels.integrator import OUTPUT_NAMES
 
 T_END = 4.0
 
@@ -23,12 +24,18 @@ def times():
 
 
 def test_stepped_law_at_grid_times_equals_the_grid(car, road):
-    """Same steps, same dense output: at the grid's own times the values are the grid's, bit for bit."""
+    """Same steps, same dense output: at the grid's own times the values are the grid's, bit for
+    bit, but for the road and what it enters (the grid's by rotation, kernels.roads.road_grid)."""
     law = qc.dampers.Polynomial.paper()
     grid = qc.simulate(car, law, road, T_END)
     k = np.array([0, 1, 37, 500, 610, 3001, 3999, 4000])
     at = qc.simulate(car, law, road, T_END, t_eval=grid.t[k])
-    np.testing.assert_array_equal(at.data, grid.data[:, k])
+    by_road = [OUTPUT_NAMES.index(n) for n in ("road", "wheel_acc", "tyre_force")]
+    rest = [i for i in range(at.data.shape[0]) if i not in by_road]
+    np.testing.assert_array_equal(at.data[rest], grid.data[rest][:, k])
+    # measured: 1.9e-15, 2.0e-14 and 1.3e-14 of each row's largest magnitude
+    scale = np.abs(grid.data[by_road]).max(axis=1, keepdims=True)
+    assert (np.abs(at.data[by_road] - grid.data[by_road][:, k]) <= 5e-14 * scale).all()
 
 
 @pytest.mark.parametrize("name, tol", [("polynomial", 1e-9), ("piecewise", 3e-8)])  # ~5x what is reached

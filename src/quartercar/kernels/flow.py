@@ -198,12 +198,13 @@ def finish_rows(out, car, grav, q, n):
 
 @njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
 def _emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road, ts, flat,
-                 x0):
+                 x0, grid_road):
     """A deferring run's grid points in one accepted step ``[t, t1)`` (at the end up to ``t_end``):
-    time, road, the four states from the dense output (:func:`.arith.dense_one`) and the road
-    velocity in row 11, where :func:`finish_rows` puts the tyre force. Returns the first grid
-    point past the step. The points are counted first, so the loops have no exit test per
-    point and the states' loop vectorises."""
+    time, the four states from the dense output (:func:`.arith.dense_one`), road and road
+    velocity (in row 11, where :func:`finish_rows` puts the tyre force); the road only in the
+    last step if ``grid_road`` (the others' from :func:`.roads.road_grid` at the end). Returns
+    the first grid point past the step. The points are counted first, so the loops have no
+    exit test per point and the states' loop vectorises."""
     k_end = _grid_range(k_out, n_out, dt_out, t, t1, last, t_end)
     y0, y1, y2, y3 = y[0], y[1], y[2], y[3]  # scalars: the stores into out cannot alias them
     a0, a1, a2, a3 = r2[0], r2[1], r2[2], r2[3]
@@ -221,21 +222,23 @@ def _emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end,
         out[3, c] = dense_one(th, th1, y1, a1, b1, c1, d1)
         out[5, c] = dense_one(th, th1, y2, a2, b2, c2, d2)
         out[6, c] = dense_one(th, th1, y3, a3, b3, c3, d3)
-    if flat:
-        for kk in range(first, k_end):
-            c = np.uint64(kk - k_store)
-            out[1, c] = x0
-            out[11, c] = 0.0
-    else:
-        for kk in range(first, k_end):
-            c = np.uint64(kk - k_store)
-            out[1, c], out[11, c] = road_eval(road, kk * dt_out, ts)
+    # with grid_road, the last step's only: its end point may lie past a breakpoint (its road is then the step's)
+    if last or not grid_road:
+        if flat:
+            for kk in range(first, k_end):
+                c = np.uint64(kk - k_store)
+                out[1, c] = x0
+                out[11, c] = 0.0
+        else:
+            for kk in range(first, k_end):
+                c = np.uint64(kk - k_store)
+                out[1, c], out[11, c] = road_eval(road, kk * dt_out, ts)
     return k_end
 
 
 @intrinsic
 def emit_states(typingctx, out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road, ts,
-                flat, x0):
+                flat, x0, grid_road):
     """:func:`_emit_states`, inlined by LLVM (see :func:`.arith.inline_call`)."""
     return inline_call(_emit_states, (out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4,
-                                      r5, road, ts, flat, x0))
+                                      r5, road, ts, flat, x0, grid_road))

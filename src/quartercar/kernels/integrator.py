@@ -49,7 +49,7 @@ from .laws import (
 from .lti import accelerations, stays_in_segment, tyre_force, write_row
 from .lti_bands import N_MATS, W_COLS, W_ROWS, advance_bands, band_matrices
 from .lti_times import advance as lti_advance
-from .roads import road_const, road_phasors
+from .roads import on_grid_kinds, road_const, road_grid, road_phasors
 from .roots import illinois_update
 
 # Output rows of ``out`` (row 0 is time).
@@ -168,10 +168,13 @@ def _check_state(t, ts, y, car, grav, kind, law, seg, road, work, info):
 # No fastmath (here and in every kernel module): with IEEE arithmetic a result does not
 # depend on how LLVM optimised the code, so a cached and a fresh compile agree to the bit.
 @njit(cache=True, error_model="numpy")
-def _finish(defer, out, car, grav, law, k_out, k_store):
+def _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store):
     """At every exit of :func:`integrate`, whatever the status (a failed run's stored columns
-    are complete too): the rows that a deferring run leaves to :func:`.flow.finish_rows`."""
+    are complete too): the rows that a deferring run leaves to the end, the road of the grid
+    points before ``k_road`` (:func:`.roads.road_grid`) and :func:`.flow.finish_rows`."""
     if defer:
+        if k_road > k_store:
+            road_grid(road, dt_out, k_store, k_road, out[1], out[11])
         finish_rows(out, car, grav, law_params(law), max(k_out - k_store, 0))
 
 
@@ -257,9 +260,12 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     nseg = law_nseg(kind, law)
     k_out = np.int64(0)  # not the literal 0, which would compile the exact path a second time
     # a memoryless one-segment law that steps (not affine), without lift-off and stops, storing the
-    # uniform grid: the step loop stores the states and the road, and finish_rows derives the rest
+    # uniform grid: the step loop stores the states and the road (or road_grid at the end, for the
+    # kinds it takes), and finish_rows derives the rest
     defer = store and not has_state(law) and not has_times and nseg == 1 and not has_modes \
         and not law_affine(kind, law, 0)[0]
+    grid_road = defer and on_grid_kinds(road)
+    k_road = k_out
     # exact band crossings (see .lti_bands): per segment A and exp(A h_s), made on first use
     band_mats = np.empty((nseg, N_MATS, 4, 4))
     band_ready = np.zeros(nseg, dtype=np.bool_)
@@ -269,7 +275,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     if has_modes:
         _md.set_segments(car, t, y, road)
     if not _check_state(t, t, y, car, grav, kind, law, seg, road, work, info):
-        return _finish(defer, out, car, grav, law, k_out, k_store)
+        return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
 
     adaptive = hfixed <= 0.0
     h = hfixed if not adaptive else min(hmax, dt_out, 1e-3)  # proposed step
@@ -294,7 +300,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
         if n_steps > max_steps or info[INFO_ABORT] != 0.0:
             info[INFO_STATUS] = STATUS_MAXSTEPS if n_steps > max_steps else STATUS_ABORTED
             info[INFO_T] = t
-            return _finish(defer, out, car, grav, law, k_out, k_store)
+            return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
         info[INFO_NOW] = t
         # actual step: the proposal, clipped at the next road breakpoint and t_end
         t_lim = t_end
@@ -355,14 +361,14 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 if has_modes and not store:
                     _md.count_events(events, car, n_pts, dt_out)
                 if not _check_state(t_new, ts, y, car, grav, kind, law, seg, road, work, info):
-                    return _finish(defer, out, car, grav, law, k_out, k_store)
+                    return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
                 need_k1 = True
                 n_inplace = 0
                 if sdir != 0:  # v reached a band edge at t_new: switch there as a located step does
                     n_xinplace = n_xinplace + 1 if t_new - t <= 1e-13 * max(1.0, t) else 0
                     t = t_new
                     if not _count_switch(info, t):
-                        return _finish(defer, out, car, grav, law, k_out, k_store)
+                        return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
                     edge_next = seg - 1 if sdir < 0 else seg
                     seg = _settle_segment(t, ts, y, car, grav, kind, law, seg, seg - 1 if sdir < 0 else seg + 1,
                                           edge_next, road, work)
@@ -461,7 +467,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_STATUS] = STATUS_NONFINITE
             info[INFO_T] = t
             info[INFO_COMPONENT] = bad
-            return _finish(defer, out, car, grav, law, k_out, k_store)
+            return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
         if not law_step_ok(kind, law, seg, y, y1):  # e.g. a sliding mode that cannot last this long: reject
             err = max(err, 32.0)
         if adaptive and err > 1.0:  # reject
@@ -472,7 +478,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             if h < MIN_STEP_REL * max(1.0, t):
                 info[INFO_STATUS] = STATUS_STEPSIZE
                 info[INFO_T] = t
-                return _finish(defer, out, car, grav, law, k_out, k_store)
+                return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
             continue
         # PI step-size control (Gustafsson; Hairer's DOPRI5: beta = 0.04) damps step-size oscillation;
         # in base 2 with the approximations of .arith (the factor to 1e-6), its exponent clamped
@@ -539,7 +545,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                     edge_next = -seg - 1
                     seg_next = edge_next if down else edge_next + 1
                 if not _count_switch(info, t):
-                    return _finish(defer, out, car, grav, law, k_out, k_store)
+                    return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
                 if theta * h_step <= 1e-13 * max(1.0, t) and n_inplace <= 4:
                     # switch in place, no step
                     n_inplace += 1
@@ -557,7 +563,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             jm, upm, theta = _md.locate(car, t, ts, h_step, y, y1, r2, r3, r4, r5, road, yt)
             if jm >= 0:
                 if not _count_switch(info, t):
-                    return _finish(defer, out, car, grav, law, k_out, k_store)
+                    return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
                 if theta * h_step <= 1e-13 * max(1.0, t) and m_inplace <= 4:
                     m_inplace += 1  # switch in place (the right-hand side is continuous there), no step
                     _md.switch(car, jm, upm)
@@ -579,7 +585,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             info[INFO_STATUS] = STATUS_DIVERGED if bad >= ny or math.isfinite(y1[bad]) else STATUS_NONFINITE
             info[INFO_T] = t1
             info[INFO_COMPONENT] = bad
-            return _finish(defer, out, car, grav, law, k_out, k_store)
+            return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
         log_err_old, n_before = log_err, n_folded
         inv_hs = 1.0 / h_step
         last = t1 >= t_end
@@ -605,7 +611,9 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             n_folded += n_pts
         if defer:
             k_out = emit_states(out, k_out, k_store, n_out, dt_out, t, t1, inv_hs, last, t_end, y, r2, r3, r4, r5, road,
-                                ts, flat, x0)
+                                ts, flat, x0, grid_road)
+            if grid_road and not last:
+                k_road = k_out
         while k_out < n_out:
             # indexed here, not in an inlined helper: a helper's array arguments cost atomic reference counts
             tg = t_eval[k_out] if has_times else k_out * dt_out
@@ -684,7 +692,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
             write_metrics(metrics_out, q, fold[0, q], fold[1, q], fold[2, q])
         metrics_out[0, 3] = n_folded
         _md.write_events(metrics_out, N_METRIC, events)
-    return _finish(defer, out, car, grav, law, k_out, k_store)
+    return _finish(defer, out, car, grav, law, road, dt_out, k_road, k_out, k_store)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

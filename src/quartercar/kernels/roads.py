@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .lti import _first_at_or_after
+
 TERM_WIDTH = 6
 COS_BUMP, STEP, HEAVISIDE, SINE, TABLE = 0, 1, 2, 3, 4
 #: column of the kind in a term's row
@@ -125,6 +127,20 @@ def jump_level(rp, j, ts):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def bump_at(cos_p, sin_p, w, half):
+    """``(x, x')`` of a cosine bump of angular frequency ``w`` and half height ``half`` at the
+    phase whose cosine and sine are given (scalars: inlined in a loop, no reference counts)."""
+    return half * (1.0 - cos_p), half * w * sin_p
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sine_at(cos_p, sin_p, w, amp):
+    """``(x, x')`` of a sine term of angular frequency ``w`` and amplitude ``amp`` at the
+    phase whose cosine and sine are given (as :func:`bump_at`)."""
+    return amp * sin_p, amp * w * cos_p
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def road_eval(rp, t, ts):
     """Return ``(x_r, x_r')`` at time ``t`` (s), with the interval chosen by ``ts``."""
     x = 0.0
@@ -134,9 +150,10 @@ def road_eval(rp, t, ts):
         if kind == COS_BUMP:
             t0, t1, _ = bump_of(rp, j)
             if t0 <= ts < t1:
-                w, half = rp[j + BUMP_W], rp[j + BUMP_HALF]
-                x += half * (1.0 - math.cos(w * (t - t0)))
-                xd += half * w * math.sin(w * (t - t0))
+                w = rp[j + BUMP_W]
+                dx, dxd = bump_at(math.cos(w * (t - t0)), math.sin(w * (t - t0)), w, rp[j + BUMP_HALF])
+                x += dx
+                xd += dxd
         elif kind == STEP:
             ends, level = step_ends(rp, j, ts)
             if ends:
@@ -153,8 +170,9 @@ def road_eval(rp, t, ts):
             if t_start <= ts < t_stop:
                 w = 2.0 * math.pi * freq
                 arg = w * (t - t_start) + phase
-                x += amp * math.sin(arg)
-                xd += amp * w * math.cos(arg)
+                dx, dxd = sine_at(math.cos(arg), math.sin(arg), w, amp)
+                x += dx
+                xd += dxd
         else:  # TABLE
             ends, level = table_ends(rp, j, ts)
             if ends:
@@ -169,6 +187,61 @@ def road_eval(rp, t, ts):
                 x += rp[off + m + lo] + slope * (t - t0)
                 xd += slope
     return x, xd
+
+
+#: road_grid re-anchors its rotation with libm every ANCHOR points (error growth ~ ANCHOR ulp)
+ANCHOR = 16
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def on_grid_kinds(rp):
+    """True if every term is a cosine bump, a sine or a Heaviside step: the kinds of :func:`road_grid`."""
+    ok = True
+    for i in range(int(rp[0])):
+        kind = term_at(rp, i)[1]
+        ok = ok and (kind == COS_BUMP or kind == SINE or kind == HEAVISIDE)
+    return ok
+
+
+@njit(cache=True, error_model="numpy")
+def road_grid(rp, dt, k0, k1, x, xd):
+    """:func:`road_eval` (right-continuous) at the grid points ``k dt``, ``k0 <= k < k1``, into
+    ``x[k - k0]`` and ``xd[k - k0]``, for the kinds of :func:`on_grid_kinds`: term by term in
+    its order, each over the points where it adds. A bump's or sine's phase grows by the same
+    ``w dt`` from point to point, so its cosine and sine follow by rotation (angle addition),
+    re-anchored with libm every :data:`ANCHOR` points; hand-written because libm per point was
+    most of the grid's road time (the error: see the tests)."""
+    for c in range(k1 - k0):
+        x[c] = 0.0
+        xd[c] = 0.0
+    for i in range(int(rp[0])):
+        j, kind = term_at(rp, i)
+        if kind == HEAVISIDE:
+            h = rp[j + JUMP_H]
+            for kk in range(_first_at_or_after(k0, k1, dt, rp[j + JUMP_T0]), k1):
+                x[np.uint64(kk - k0)] += h
+            continue
+        if kind == COS_BUMP:
+            t0, t1, _ = bump_of(rp, j)
+            w, a, phase = rp[j + BUMP_W], rp[j + BUMP_HALF], 0.0
+        else:
+            a, freq, phase, t0, t1 = sine_of(rp, j)
+            w = 2.0 * math.pi * freq
+        ka = _first_at_or_after(k0, k1, dt, t0)
+        kb = _first_at_or_after(ka, k1, dt, t1)
+        c_d, s_d = math.cos(w * dt), math.sin(w * dt)
+        co = 1.0
+        si = 0.0
+        for kk in range(ka, kb):
+            if (kk - ka) % ANCHOR == 0:
+                arg = w * (kk * dt - t0) + phase
+                co, si = math.cos(arg), math.sin(arg)
+            else:
+                co, si = co * c_d - si * s_d, si * c_d + co * s_d
+            dx, dxd = bump_at(co, si, w, a) if kind == COS_BUMP else sine_at(co, si, w, a)
+            c = np.uint64(kk - k0)
+            x[c] += dx
+            xd[c] += dxd
 
 
 @njit(cache=True, error_model="numpy", inline="always")
