@@ -106,6 +106,38 @@ def test_storing_batch_folds_its_histories(monkeypatch, store_from, runs):
         assert np.allclose(got[c], ref[c], rtol=1e-12, atol=1e-12 * scale), c
 
 
+def test_metrics_of_a_deferring_group_by_storing_and_folding(monkeypatch):
+    """A metrics-only batch whose variants all defer their rows when storing (memoryless one-segment
+    laws that step) stores them in chunks of variants and folds them (batch._metrics_by_storing):
+    against the kernel's metrics-only mode, with a window, per-variant end times, three chunks and
+    a variant that fails (NaN metrics, its status kept)."""
+    import quartercar.batch as qb
+
+    car, road = qc.QuarterCar.paper(), qc.roads.paper_bump()
+    laws = [qc.dampers.Polynomial.paper(), qc.dampers.Polynomial([0.0, 1200.0, 300.0]), qc.dampers.Polynomial.paper(),
+            qc.dampers.Polynomial([0.0, 900.0, 0.0, 2000.0]), qc.dampers.Polynomial.paper()]
+    packed = pack(car, laws, road)
+    t_end = np.array([4.0, 3.5, 4.0, 2.0, 4.0])
+    solver = qc.SolverOptions(max_steps=900)  # variants 0, 2 and 4 need 1,139 steps: they fail
+    kw = dict(window=(0.5, 3.0), solver=solver, on_error="nan")
+    chunks = []
+    real = qb._metrics_by_storing
+    monkeypatch.setattr(qb, "_STORE_CHUNK_BYTES", 2 * ki.N_OUT * 8 * 4001)  # two variants a chunk
+    monkeypatch.setattr(qb, "_metrics_by_storing", lambda *a: (chunks.append(a[1]), real(*a))[1])
+    acc, info, *_ = run_packed(packed, t_end, **kw)
+    monkeypatch.setattr(ki, "all_deferring", lambda *a: False)  # the kernel's metrics-only mode
+    ref_acc, ref_info, *_ = run_packed(packed, t_end, **kw)
+    assert chunks == [5]
+    np.testing.assert_array_equal(info[:, ki.INFO_STATUS], ref_info[:, ki.INFO_STATUS])
+    failed = info[:, ki.INFO_STATUS] != ki.STATUS_OK
+    assert failed.tolist() == [True, False, True, False, True]
+    assert np.isnan(acc[failed]).all()
+    ok = ~failed
+    np.testing.assert_array_equal(acc[ok][:, 0, 3], ref_acc[ok][:, 0, 3])  # the sample count
+    scale = np.abs(ref_acc[ok][:, :, :3]).max(axis=0, keepdims=True)
+    assert (np.abs(acc[ok][:, :, :3] - ref_acc[ok][:, :, :3]) <= 2e-14 * scale).all()  # measured 3.8e-15
+
+
 @pytest.mark.parametrize("values", [
     [0.0, -0.0], [-0.0], [-1e-300, -5.0, 3.0], [np.inf, -np.inf, 1.0], [5e-324, -5e-324], [-2.0, -1.0],
     list(np.random.default_rng(7).standard_normal(1001) * 10.0 ** np.random.default_rng(8).integers(-150, 150, 1001)),

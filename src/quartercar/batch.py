@@ -238,6 +238,23 @@ def _layout_groups(packed: PackedBatch) -> list[tuple[np.ndarray | None, np.ndar
 
 
 _BLOCK = 64  # variants per block: enough work per block that dispatching it is negligible
+#: histories per chunk of :func:`_metrics_by_storing`, bytes
+_STORE_CHUNK_BYTES = 32 * 2**20
+
+
+def _metrics_by_storing(args: tuple, n: int, m: int, acc: np.ndarray, info: np.ndarray, starts, stops, dts) -> None:
+    """The metrics of variants whose storing run defers its rows (:func:`.kernels.integrator.all_deferring`:
+    a memoryless one-segment law that steps): stored in chunks of variants and folded
+    (:func:`fold_stored`), cheaper than the metrics-only mode, which evaluates the right-hand side
+    at every grid point. One chunk's histories take at most :data:`_STORE_CHUNK_BYTES`."""
+    model, ny, grid, tol, window = args
+    per = min(n, _STORE_CHUNK_BYTES // (_ki.N_OUT * 8 * m))
+    hist = np.empty((per, _ki.N_OUT, m))
+    for a in range(0, n, per):
+        b = min(a + per, n)
+        part = (tuple(x[a:b] for x in model), ny[a:b], tuple(x[a:b] for x in grid), tol, tuple(x[a:b] for x in window))
+        _run_blocks(part + (hist[: b - a], np.empty((b - a, 0, 4)), info[a:b]), b - a)
+        fold_stored(hist[: b - a], starts[a:b], stops[a:b], dts[a:b], acc[a:b])
 
 
 def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, solver: SolverOptions | None = None,
@@ -287,7 +304,11 @@ def run_packed(packed: PackedBatch, t_end=10.0, *, dt_out=1e-3, window=None, sol
         g_out = out if idx is None or not store else rows(out)
         ng = n if idx is None else idx.size
         second = metrics and not from_hist
-        if second:
+        m_group = int(rows(n_out).max())
+        if second and not store and lp.ndim == 2 and _ki.N_OUT * 8 * m_group <= _STORE_CHUNK_BYTES \
+                and _ki.all_deferring(rows(packed.car), rows(packed.kind), lp):
+            _metrics_by_storing(args, ng, m_group, g_acc, g_info, rows(w_start), rows(w_stop), rows(dt_out))
+        elif second:
             _run_blocks(args + (np.empty((ng, _ki.N_OUT, 0)), g_acc, g_info), ng)
         elif not metrics:
             g_acc[:] = np.nan

@@ -165,6 +165,24 @@ def _check_state(t, ts, y, car, grav, kind, law, seg, road, work, info):
     return False
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def deferring(kind, law, has_modes):
+    """True for a memoryless law of one segment that steps (not affine), on a car without lift-off
+    and stops (``has_modes`` False): a run that stores the uniform grid then leaves the grid's road
+    and derived rows to the end (see :func:`integrate`)."""
+    return not has_state(law) and law_nseg(kind, law) == 1 and not has_modes and not law_affine(kind, law, 0)[0]
+
+
+@njit(cache=True, error_model="numpy")
+def all_deferring(car, kind, law):
+    """True if every variant of a batch in the memoryless layout (rows of ``car``, ``kind``, ``law``)
+    is :func:`deferring`."""
+    ok = True
+    for i in range(kind.size):
+        ok = ok and deferring(kind[i], law[i], _md.work_car(car[i], 0.0)[_md.W_HAS] != 0.0)
+    return ok
+
+
 # No fastmath (here and in every kernel module): with IEEE arithmetic a result does not
 # depend on how LLVM optimised the code, so a cached and a fresh compile agree to the bit.
 @njit(cache=True, error_model="numpy")
@@ -262,8 +280,7 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
     # a memoryless one-segment law that steps (not affine), without lift-off and stops, storing the
     # uniform grid: the step loop stores the states and the road (or road_grid at the end, for the
     # kinds it takes), and finish_rows derives the rest
-    defer = store and not has_state(law) and not has_times and nseg == 1 and not has_modes \
-        and not law_affine(kind, law, 0)[0]
+    defer = store and not has_times and deferring(kind, law, has_modes)
     grid_road = defer and on_grid_kinds(road)
     k_road = k_out
     # exact band crossings (see .lti_bands): per segment A and exp(A h_s), made on first use
