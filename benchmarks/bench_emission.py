@@ -29,18 +29,9 @@ import time
 import numpy as np
 
 import quartercar as qc
-from timing import paper_laws  # benchmarks/timing.py, next to this script
+from timing import median_time, paper_laws  # benchmarks/timing.py, next to this script
 
 STEPS_ONLY = qc.SolverOptions(exact_linear=False)
-
-
-def median_time(fn, n: int) -> float:
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
 
 
 def fresh_metrics_time(run, n: int) -> float:

@@ -20,25 +20,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 
 import numba
 import numpy as np
 
 import quartercar as qc
 from quartercar.batch import pack, run_packed
-from timing import paper_laws  # benchmarks/timing.py, next to this script
+from timing import median_time, paper_laws  # benchmarks/timing.py, next to this script
 
 N_VARIANTS = 16
-
-
-def median_time(fn, n: int = 5) -> float:
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts))
 
 
 def main() -> None:
@@ -60,8 +50,8 @@ def main() -> None:
     load0 = os.getloadavg()[0]
     for _ in range(args.repeat):
         for name, (metrics, storing) in calls.items():
-            times[name][0].append(median_time(metrics) / N_VARIANTS)
-            times[name][1].append(median_time(storing) / N_VARIANTS)
+            times[name][0].append(median_time(metrics, 5) / N_VARIANTS)
+            times[name][1].append(median_time(storing, 5) / N_VARIANTS)
     print(f"load average (1 min) before the timing: {load0:.2f}")
     print(f"{'law':22s} {'metrics ms':>10s} {'storing ms':>10s} {'ratio':>6s}")
     for name, (m, s) in times.items():

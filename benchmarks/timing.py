@@ -3,8 +3,8 @@
 Each law is run once first (compile and touch caches), then all laws are run
 in interleaved rounds, so machine load hits all alike, and the median wall and
 CPU time per run are compared to the first law's. Used by
-``bench_hysteresis.py``, ``bench_controlled.py``, ``bench_kernel.py`` and
-``bench_emission.py``.
+``bench_hysteresis.py``, ``bench_controlled.py``, ``bench_kernel.py``,
+``bench_emission.py`` and ``bench_modes.py``.
 """
 
 from __future__ import annotations
@@ -23,6 +23,16 @@ def parser(doc: str, repeat: int = 30) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=doc)
     ap.add_argument("--repeat", type=int, default=repeat, help="rounds (%(default)s)")
     return ap
+
+
+def median_time(fn, n: int) -> float:
+    """Median wall time of ``n`` calls of ``fn()``, s."""
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return float(np.median(ts))
 
 
 def paper_laws() -> dict:
