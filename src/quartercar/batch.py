@@ -238,8 +238,9 @@ def _layout_groups(packed: PackedBatch) -> list[tuple[np.ndarray | None, np.ndar
 
 
 _BLOCK = 64  # variants per block: enough work per block that dispatching it is negligible
-#: histories per chunk of :func:`_metrics_by_storing`, bytes
-_STORE_CHUNK_BYTES = 32 * 2**20
+#: histories per chunk of :func:`_metrics_by_storing`, bytes: under the C allocator's largest threshold for
+#: fresh pages (32 MiB in glibc), so its memory is reused from call to call, not paged in again
+_STORE_CHUNK_BYTES = 16 * 2**20
 
 
 def _metrics_by_storing(args: tuple, n: int, m: int, acc: np.ndarray, info: np.ndarray, starts, stops, dts) -> None:
