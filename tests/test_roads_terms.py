@@ -14,14 +14,14 @@ R = qc.roads
 
 
 def test_packed_layout_is_the_documented_one():
-    # [n_terms, (kind, c1..c5) per term, table data]: kinds 0 bump (with 2 pi/(t1 - t0) and amp/2), 1 STEP,
+    # [n_terms, (kind, c1..c5) per term, table data]: kinds 0 bump (t0, t1, 2 pi/(t1 - t0), amp/2), 1 STEP,
     # 2 jump, 3 sine, 4 table
     road = (R.paper_bump() + R.adams_step(1.0, 0.0, 1.5, 0.02) + R.step(2.0, 0.01) + R.sine(0.01, 2.0, 0.3, 4.0, 5.0)
             + R.sampled([6.0, 6.5, 7.5], [0.0, 0.01, 0.0]))
     off = 1 + 6 * 6
     expected = [6,
-                0, 0.5, 0.75, 0.11, 2 * math.pi / 0.25, 0.055,
-                0, 3.0, 3.25, 0.055, 2 * math.pi / 0.25, 0.0275,
+                0, 0.5, 0.75, 2 * math.pi / 0.25, 0.055, 0,
+                0, 3.0, 3.25, 2 * math.pi / 0.25, 0.0275, 0,
                 1, 1.0, 0.0, 1.5, 0.02, 0,
                 2, 2.0, 0.01, 0, 0, 0,
                 3, 0.01, 2.0, 0.3, 4.0, 5.0,

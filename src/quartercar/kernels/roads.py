@@ -30,9 +30,9 @@ TERM_WIDTH = 6
 COS_BUMP, STEP, HEAVISIDE, SINE, TABLE = 0, 1, 2, 3, 4
 #: column of the kind in a term's row
 KIND = 0
-#: cosine bump a (1 - cos(2 pi (t - t0)/(t1 - t0)))/2 on [t0, t1); its angular frequency
-#: 2 pi/(t1 - t0) and a/2 are packed too (no division per evaluation)
-BUMP_T0, BUMP_T1, BUMP_AMP, BUMP_W, BUMP_HALF = 1, 2, 3, 4, 5
+#: cosine bump a (1 - cos(2 pi (t - t0)/(t1 - t0)))/2 on [t0, t1), packed as its ends, its angular
+#: frequency 2 pi/(t1 - t0) and a/2 (no division per evaluation)
+BUMP_T0, BUMP_T1, BUMP_W, BUMP_HALF = 1, 2, 3, 4
 #: Adams STEP from h0 at t0 to h1 at t1
 STEP_T0, STEP_H0, STEP_T1, STEP_H1 = 1, 2, 3, 4
 #: Heaviside step of height h at t0
@@ -78,8 +78,8 @@ def term_at(rp, i):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def bump_of(rp, j):
-    """``(t0, t1, amp)`` of the cosine bump term at ``rp[j:]``."""
-    return rp[j + BUMP_T0], rp[j + BUMP_T1], rp[j + BUMP_AMP]
+    """``(t0, t1)``: the ends of the cosine bump term at ``rp[j:]``."""
+    return rp[j + BUMP_T0], rp[j + BUMP_T1]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -148,7 +148,7 @@ def road_eval(rp, t, ts):
     for i in range(int(rp[0])):
         j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0, t1, _ = bump_of(rp, j)
+            t0, t1 = bump_of(rp, j)
             if t0 <= ts < t1:
                 w = rp[j + BUMP_W]
                 dx, dxd = bump_at(math.cos(w * (t - t0)), math.sin(w * (t - t0)), w, rp[j + BUMP_HALF])
@@ -222,7 +222,7 @@ def road_grid(rp, dt, k0, k1, x, xd):
                 x[np.uint64(kk - k0)] += h
             continue
         if kind == COS_BUMP:
-            t0, t1, _ = bump_of(rp, j)
+            t0, t1 = bump_of(rp, j)
             w, a, phase = rp[j + BUMP_W], rp[j + BUMP_HALF], 0.0
         else:
             a, freq, phase, t0, t1 = sine_of(rp, j)
@@ -256,7 +256,7 @@ def road_const(rp, ts):
     for i in range(int(rp[0])):
         j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0, t1, _ = bump_of(rp, j)
+            t0, t1 = bump_of(rp, j)
             flat = flat and not (t0 <= ts < t1)
         elif kind == STEP:
             ends, level = step_ends(rp, j, ts)
@@ -288,7 +288,7 @@ def road_phasors(rp, ts, ph):
     for i in range(int(rp[0])):
         j, kind = term_at(rp, i)
         if kind == COS_BUMP:
-            t0, t1, _ = bump_of(rp, j)
+            t0, t1 = bump_of(rp, j)
             if t0 <= ts < t1:  # amp/2 (1 - cos(w (t - t0)))
                 xc += rp[j + BUMP_HALF]
                 ph[0, n] = -rp[j + BUMP_HALF]

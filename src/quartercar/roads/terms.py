@@ -57,8 +57,8 @@ class CosBump(_Window):
     amp: float
 
     def row(self, offset: int) -> list[float]:
-        return _row(_k.COS_BUMP, BUMP_T0=self.t0, BUMP_T1=self.t1, BUMP_AMP=self.amp,
-                    BUMP_W=2.0 * math.pi / (self.t1 - self.t0), BUMP_HALF=0.5 * self.amp)
+        return _row(_k.COS_BUMP, BUMP_T0=self.t0, BUMP_T1=self.t1, BUMP_W=2.0 * math.pi / (self.t1 - self.t0),
+                    BUMP_HALF=0.5 * self.amp)
 
     def scaled(self, f: float) -> "CosBump":
         return replace(self, amp=self.amp * f)
