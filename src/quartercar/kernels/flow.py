@@ -101,14 +101,14 @@ def _forces(xr, xrd, xs, xu, vu, f, car, grav, kind, seg):
 
 @njit(cache=False, error_model="numpy")  # not cached: see .arith.inline_call
 def _rhs4(t, ts, xs, vs, xu, vu, car, grav, kind, q, seg, road, flat, x0):
-    """:func:`_rhs` of a memoryless law (``q`` its parameter row) at a state of four scalars:
-    ``(x_s'', x_u'', damper force, tyre force, x_r)``. The integrator's stages keep the state
+    """:func:`_rhs` of a memoryless law (``q`` its parameter row) at a state of four scalars: the
+    accelerations ``(x_s'', x_u'')``, all the integrator's stages use. They keep the state
     and the newest stage in registers through it (an array costs a store and a load on the
     chain each stage waits on)."""
     xr, xrd = road_at(road, t, ts, flat, x0)
     f = segment_force_v(q, max(seg, 0), vs - vu)
-    acc_s, acc_u, f, tyre = _forces(xr, xrd, xs, xu, vu, f, car, grav, kind, seg)
-    return acc_s, acc_u, f, tyre, xr
+    acc_s, acc_u, _, _ = _forces(xr, xrd, xs, xu, vu, f, car, grav, kind, seg)
+    return acc_s, acc_u
 
 
 @intrinsic

@@ -431,8 +431,8 @@ def integrate(model, grid, tolerances, window, out, metrics_out, info):
                 if affine:
                     n1, n3 = accelerations(car, grav, z0 - z2, tyre_force(car, x0, 0.0, z2, z3), c0 + c1 * (z1 - z3))
                 else:
-                    n1, n3, _, _, _ = rhs4(t1 if st >= 5 else t + _C[st] * h_step, ts, z0, z1, z2, z3, car, grav,
-                                           kind, lp, seg, road, flat, x0)
+                    n1, n3 = rhs4(t1 if st >= 5 else t + _C[st] * h_step, ts, z0, z1, z2, z3, car, grav, kind, lp,
+                                  seg, road, flat, x0)
                 n0, n2 = z1, z3
                 k[st, 0] = n0
                 k[st, 1] = n1
